@@ -113,7 +113,7 @@ def run_benchmark(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_loa
                 "rel_error_foreshortening": float(c.rel_error[2]),
                 "in_training": False,
             })
-    # without the two spanwise modes (same FE states, refitted)
+    # without the spanwise modes (same FE states, refitted)
     rom0, *_ = fit_rom(mesh, fixed, ident.data, dataclasses.replace(settings, n_spanwise=0))
     f30 = scale_to_tip_deflection(mesh, fixed, held_out["elliptic lift + tip force"], 0.3)
     no_span = compare_static(mesh, fixed, rom0, f30)
@@ -178,7 +178,7 @@ def main(argv=None) -> int:
               f" {100 * c['rel_error_deflection']:6.2f} {100 * c['rel_error_twist']:6.2f}"
               f" {100 * c['rel_error_foreshortening']:6.2f}")
     ns = res["without_spanwise_modes_30pct"]
-    print(f"  without the two spanwise modes, 30 %: deflection {100 * ns['rel_error_deflection']:.2f} %,"
+    print(f"  without the spanwise modes, 30 %: deflection {100 * ns['rel_error_deflection']:.2f} %,"
           f" twist {100 * ns['rel_error_twist']:.2f} %, foreshortening {100 * ns['rel_error_foreshortening']:.1f} %")
     for k, v in res["tangent_frequencies"].items():
         print(f"  tangent frequencies about the {k} state, FE  [Hz]: {v['fe_hz']}")

@@ -5,7 +5,7 @@
 * :mod:`.polynomial` -- unique-monomial storage of the quadratic/cubic stiffness, fast force and
   analytic tangent;
 * :mod:`.regression` -- least-squares identification (Eq. 6) and the enforced-displacement STEP;
-* :mod:`.basis` -- truncated linear modes by class plus two spanwise foreshortening modes;
+* :mod:`.basis` -- truncated linear modes (decoupled Ritz or coupled eigenmodes) plus spanwise foreshortening modes;
 * :mod:`.rotations` -- rotation kinematics (inextensible finite-rotation map of the basis);
 * :mod:`.model` -- :class:`NonlinearROM` (statics, tangent, recovery, follower modal loads);
 * :mod:`.identify` -- identification from nonlinear FE statics under follower test loads (Eq. 7);

@@ -1,4 +1,4 @@
-"""The ROM basis of a clamped wing: truncated linear modes plus two spanwise foreshortening modes.
+"""The ROM basis of a clamped wing: truncated linear modes plus spanwise foreshortening modes.
 
 Why the spanwise modes
 ----------------------
@@ -6,21 +6,38 @@ Large flap bending of a cantilever shortens its projected span: the tip moves in
 1/2 int (w')^2 ds, a displacement *quadratic* in the bending amplitude and carried by the axial
 (spanwise) DOFs, which no low-frequency linear mode contains.  Without it the recovered shape has
 no foreshortening at all and the regression has to push the membrane relaxation into the cubic
-terms of the bending equations.  Following the seed paper (section 2.1) two spanwise modes are
-added.  They are built from axial displacement fields -- either the quadratic fields implied by the
+terms of the bending equations.  Following the seed paper (section 2.1) spanwise modes are added
+(two in the paper; the identification's default is three).  They are built from axial displacement fields -- either the quadratic fields implied by the
 bending modes, u_ax(s) = -int_0^s phi_a' . phi_b' ds' (:func:`foreshortening_fields`), or the axial
-parts of nonlinear static solutions (:func:`spanwise_fields_from_solutions`) -- reduced to the two
+parts of nonlinear static solutions (:func:`spanwise_fields_from_solutions`) -- reduced to the
 dominant directions by a mass-weighted POD, Gram-Schmidt mass-orthogonalised against the linear
-modes and each other, normalised to unit modal mass, and finally rotated so that their 2 x 2
+modes and each other, normalised to unit modal mass, and finally rotated so that their
 stiffness block is diagonal.  Because the linear modes are eigenvectors, M-orthogonality implies
 K-orthogonality (phi^T K psi = omega^2 phi^T M psi = 0), so the whole modal stiffness E1 is
-diagonal and the modal mass is the identity, as in Eq. 3-4.
+diagonal and the modal mass is the identity, as in Eq. 3-4.  (For Ritz modes this holds only up to
+the small coupling of the axial fields with the bending and torsion vectors; E1 is used as a full
+matrix throughout.)
 
 Projection
 ----------
 q = (Phi^T M Phi)^-1 Phi^T M u with u the 6-DOF displacement (translations, rotation vectors):
 the mass-weighted least-squares fit of u in the span of Phi (= Phi^T M u for this M-orthonormal
 basis).
+
+Which linear modes
+------------------
+On a wing whose section centre of mass lies off the elastic axis the clamped eigenmodes are
+inertially coupled: the first flap mode carries some twist, and so does every mode after it.  A
+static load then excites all of them, and the twist of a truncated modal sum converges slowly and
+not monotonically (the reference flying wing's tip twist under lift with a tip force: -81 % after
+the first mode, -1.6 % after ten), although the load itself, applied on the elastic axis, twists
+nothing.  ``LinearModeSet.DECOUPLED_RITZ`` keeps the dynamics and fixes the statics: it takes the
+lowest flap, chord and torsion modes of the wing with its section mass moved onto the reference
+axis (pure bending and pure torsion shapes, whose span contains the static bending and torsion
+responses to well below 1 %), and rotates them by a Rayleigh-Ritz solve with the true mass into
+M-orthonormal, K-orthogonal Ritz modes, the best approximations of the coupled eigenmodes in that
+span (the first five of the reference wing are exact to 0.01 %, the tenth to 0.6 %).
+``LinearModeSet.COUPLED`` takes the eigenmodes themselves.
 
 Mode classes
 ------------
@@ -33,14 +50,25 @@ phi_g^T K_gg phi_g.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from enum import Enum
 
 import numpy as np
+import scipy.linalg
+
+from simulator.structure.assembly import mass_matrix
 from simulator.structure.mesh import BeamMesh
 from simulator.structure.modal import modal_analysis
 
 MODE_CLASSES = ("flap", "chord", "torsion", "axial")
 # local DOF index (0..5 = ux, uy, uz, rx, ry, rz in the node frame) of each class
 _CLASS_DOFS = {"axial": (0,), "chord": (1, 5), "flap": (2, 4), "torsion": (3,)}
+
+
+class LinearModeSet(Enum):
+    """Which linear vectors span the bending/torsion part of the basis (see :func:`build_basis`)."""
+
+    COUPLED = "coupled"  # eigenmodes of the clamped wing, lowest first within each class
+    DECOUPLED_RITZ = "decoupled_ritz"  # Ritz modes in the span of the section-decoupled modes
 
 
 @dataclass(frozen=True)
@@ -149,6 +177,24 @@ def linear_modes(K, M, fixed_dofs: np.ndarray, n_modes: int) -> tuple[np.ndarray
     n_free = K.shape[0] - np.unique(np.asarray(fixed_dofs, int)).size
     res = modal_analysis(K, M, np.asarray(fixed_dofs, int), min(int(n_modes), n_free))
     return res.frequencies, _sign_convention(res.shapes)
+
+
+def decoupled_section_mesh(mesh: BeamMesh) -> BeamMesh:
+    """The mesh with every section and point-mass centre of mass moved onto the reference axis
+    (torsional inertias kept): its bending and torsion modes are uncoupled."""
+    lumped = replace(mesh.lumped, offset=np.zeros_like(mesh.lumped.offset))
+    return replace(mesh, cg_offset=np.zeros_like(mesh.cg_offset), lumped=lumped)
+
+
+def ritz_modes(K: np.ndarray, M: np.ndarray, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rayleigh-Ritz modes of (K, M) in the span of ``vectors`` (n_dof, m).
+
+    Returns (frequencies [Hz] (m,), shapes (n_dof, m)): M-orthonormal, K-orthogonal, sign as
+    :func:`linear_modes`.
+    """
+    Kr, Mr = vectors.T @ K @ vectors, vectors.T @ M @ vectors
+    w2, R = scipy.linalg.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+    return np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi), _sign_convention(vectors @ R)
 
 
 def _sign_convention(shapes: np.ndarray) -> np.ndarray:
@@ -359,6 +405,7 @@ def build_basis(
     modes: tuple[np.ndarray, np.ndarray] | None = None,
     n_static: int = 0,
     static_loads: np.ndarray | None = None,
+    mode_set: LinearModeSet = LinearModeSet.COUPLED,
 ) -> RomBasis:
     """Truncated linear modes of each class plus ``n_spanwise`` foreshortening modes.
 
@@ -368,6 +415,10 @@ def build_basis(
                       default: the quadratic foreshortening fields of all pairs of the selected
                       flap and chord modes, weighted by their static flexibilities 1/omega^2
     modes           : optional precomputed (frequencies_hz, shapes) of the clamped structure
+                      (with ``DECOUPLED_RITZ``: of the section-decoupled structure)
+    mode_set        : the eigenmodes themselves, or Ritz modes in the span of the modes of the
+                      section-decoupled wing (see the module notes); classes and labels follow
+                      the vectors actually kept
     n_static        : static correction vectors added after the linear modes (before the spanwise
                       ones), from ``static_loads`` (n_dof, k) by :func:`static_correction_vectors`;
                       labelled "static1", ..., classed flap / chord / torsion / axial like the modes
@@ -375,7 +426,8 @@ def build_basis(
     """
     Kd, Md = _dense(K), _dense(M)
     if modes is None:
-        freq, shapes = linear_modes(Kd, Md, fixed_dofs, n_candidates)
+        Msel = Md if mode_set is LinearModeSet.COUPLED else _dense(mass_matrix(decoupled_section_mesh(mesh)))
+        freq, shapes = linear_modes(Kd, Msel, fixed_dofs, n_candidates)
     else:
         freq, shapes = np.asarray(modes[0], float), np.asarray(modes[1], float)
     kinds, _ = classify_modes(mesh, Kd, shapes)
@@ -391,13 +443,17 @@ def build_basis(
         raise ValueError(f"not enough linear modes of each class in {len(kinds)} candidates: {short}")
     picked.sort()
     Phi = shapes[:, picked]
-    lab_count = {k: 0 for k in want}
+    freq = np.asarray(freq)[picked]
+    if mode_set is LinearModeSet.DECOUPLED_RITZ:
+        freq, Phi = ritz_modes(Kd, Md, Phi)
+    kept, _ = classify_modes(mesh, Kd, Phi)
+    lab_count = {k: 0 for k in MODE_CLASSES}
     labels, kind_list = [], []
-    for j in picked:
-        lab_count[kinds[j]] += 1
-        labels.append(f"{kinds[j]}{lab_count[kinds[j]]}")
-        kind_list.append(kinds[j])
-    freqs = list(freq[picked])
+    for k in kept:
+        lab_count[k] += 1
+        labels.append(f"{k}{lab_count[k]}")
+        kind_list.append(k)
+    freqs = list(freq)
 
     if n_static > 0:
         if static_loads is None:
@@ -412,10 +468,10 @@ def build_basis(
 
     if n_spanwise > 0:
         if spanwise_fields is None:
-            bend = [i for i, j in enumerate(picked) if kinds[j] in ("flap", "chord")]
+            bend = [i for i, k in enumerate(kept) if k in ("flap", "chord")]
             pairs = [(a, b) for ia, a in enumerate(bend) for b in bend[ia:]]
             fields = foreshortening_fields(mesh, fixed_dofs, Phi, pairs)
-            w = 1.0 / (2 * np.pi * np.asarray(freq)[picked]) ** 2
+            w = 1.0 / (2 * np.pi * np.asarray(freq)) ** 2
             fields = fields * np.array([w[a] * w[b] for a, b in pairs])[None, :]
         else:
             fields = np.asarray(spanwise_fields, float)

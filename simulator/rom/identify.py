@@ -19,7 +19,7 @@ Procedure (:func:`identify_rom`)
    is a sample.  The levels of a case lie nearly on one ray of q-space, which only fixes the
    quadratic and cubic forms along it, so the number of cases is ``sample_margin`` x the number of
    cubic monomials (and x unknowns / levels at least).
-4. Basis: the linear modes plus two spanwise modes (quadratic foreshortening fields by default,
+4. Basis: the linear modes plus the spanwise modes (quadratic foreshortening fields by default,
    or the POD of the FE axial fields), :func:`simulator.rom.basis.build_basis`; optionally
    (``n_static_corrections``) static correction vectors K^-1 f of the undeformed-wing aero load
    etc. between the two (:func:`correction_loads`).
@@ -57,7 +57,7 @@ from simulator.structure.statics import (
     solve_static,
 )
 
-from .basis import RomBasis, build_basis, node_frames, spanwise_fields_from_solutions
+from .basis import LinearModeSet, RomBasis, build_basis, node_frames, spanwise_fields_from_solutions
 from .io import model_hash
 from .model import ROM_VERSION, NonlinearROM, RomMetadata
 from .polynomial import monomial_tables, n_cubic, n_quadratic
@@ -99,6 +99,7 @@ class RotationRecovery(Enum):
 
 
 _ENUM_FIELDS = {
+    "mode_set": tuple(LinearModeSet),
     "static_coupling": (Coupling.FULL, Coupling.LINEAR),
     "static_correction_source": tuple(StaticCorrectionSource),
     "spanwise_source": tuple(SpanwiseSource),
@@ -117,8 +118,20 @@ in the undeformed frame (applied as follower loads)."""
 class IdentificationSettings:
     """Settings of :func:`identify_rom` (all stored in the ROM metadata).
 
-    n_flap, n_chord, n_torsion : linear modes of each class in the basis
-    n_spanwise                 : spanwise foreshortening modes (0 to leave them out)
+    n_flap, n_chord, n_torsion : linear modes of each class in the basis (default 5, 2, 4)
+    mode_set                   : "decoupled_ritz" (default: Ritz modes in the span of the flap,
+                                 chord and torsion modes of the wing with its section mass on the
+                                 elastic axis, :mod:`simulator.rom.basis`) or "coupled" (the
+                                 eigenmodes).  Measured on the reference flying wing, held-out
+                                 lift + tip-force loads: the coupled basis misses 1.6-2.0 % of the
+                                 linear tip twist with 3 torsion modes and 6 % with 4; the
+                                 decoupled Ritz basis 0.1-0.4 % with 4
+    n_spanwise                 : spanwise foreshortening modes (0 to leave them out; default 3).
+                                 With two, as in the seed paper, the projection of the FE states
+                                 misses 0.7-1.2 % of the wing's tip foreshortening and the 1 g
+                                 aircraft (wing root moving with the centre body) is -2.5 % off;
+                                 the third brings these to 0.1-0.3 % and -1.7 %.  They are
+                                 slaved, so the third costs no load cases
     n_static_corrections       : static correction vectors added to the linear modes: the linear
                                  static responses K^-1 f to the aerodynamic load of the undeformed
                                  wing aero_load(0), to its moment part, and to the lift increments
@@ -126,7 +139,8 @@ class IdentificationSettings:
                                  against the modes (:func:`correction_loads`,
                                  :func:`simulator.rom.basis.static_correction_vectors`); they
                                  recover the residual flexibility the truncated modes miss.
-                                 Default 0 (off).  Measured with 1 (the aero_load(0) correction):
+                                 Default 0 (off; the decoupled Ritz basis removed the need).
+                                 Measured with the coupled basis of 3 torsion modes and 1 (the aero_load(0) correction):
                                  the ten modes miss 3 % of the linear tip twist of the reference
                                  flying wing under that load, and the 1 g aircraft tip twist error
                                  falls from +3.2 % to +0.1-0.3 % (foreshortening stays -2.4 %; it
@@ -138,7 +152,8 @@ class IdentificationSettings:
                                  left out of every equation: it adds residual linear flexibility
                                  only, and needs no extra load cases) or "full" (it enters the
                                  quadratic and cubic terms like a mode)
-    static_correction_source   : "aero" (the distributed loads above), "tip" (residual attachment
+    static_correction_source   : (measured with the coupled basis, 3 torsion modes)
+                                 "aero" (the distributed loads above), "tip" (residual attachment
                                  modes of the tip node: the static responses to a unit tip torque
                                  about the span axis, a unit tip force along the flap normal and
                                  one along the chord axis, in that order, :func:`tip_attachment_loads`)
@@ -158,13 +173,21 @@ class IdentificationSettings:
     spanwise_coupling          : "slaved" (monomials of the bending/torsion coordinates only: the
                                  spanwise coordinates enter linearly, driven by the bending) or
                                  "full" (every monomial, ill-determined off the data manifold)
-    max_tip_deflection         : largest linear tip deflection of a case / semispan
+    max_tip_deflection         : largest linear tip deflection of a case / semispan (0.55: the
+                                 follower loads stiffen, so the nonlinear FE states then reach
+                                 0.5-0.6 and cover the 40 % validation states; with 0.45 they
+                                 stopped near 0.4 and the ROM's 40 % twist was 13-16 % off)
     min_tip_deflection         : smallest one (cases are spread between the two)
     increments_per_case        : continuation levels per case = samples per case
     sample_margin              : samples / unknowns per equation, and load cases (rays) / cubic
                                  monomials
     negative_fraction          : share of cases with the load reversed
     perturbed_fraction         : share of cases with modal perturbation forces added
+    tip_load_fraction          : share of cases with random follower tip loads added (tip force,
+                                 tip chord force, tip torque: :func:`_tip_test_loads`).  Default
+                                 0.8; with 0 the held-out tip-load cases on the flying wing had
+                                 5-7 % twist error at 30 %
+    tip_load_deflection        : largest share of a case's linear tip deflection from its tip force
     perturbation_scale         : modal perturbation amplitude / RMS modal response to the aero cases
     perturbation_tip           : floor of a perturbation's tip response (translational modes) / semispan
     perturbation_twist         : floor of a torsion-mode perturbation's tip twist [rad]
@@ -193,19 +216,22 @@ class IdentificationSettings:
 
     n_flap: int = 5
     n_chord: int = 2
-    n_torsion: int = 3
-    n_spanwise: int = 2
+    n_torsion: int = 4
+    mode_set: LinearModeSet = LinearModeSet.DECOUPLED_RITZ
+    n_spanwise: int = 3
     n_static_corrections: int = 0
     static_coupling: Coupling = Coupling.FULL
     static_correction_source: StaticCorrectionSource = StaticCorrectionSource.AERO
     spanwise_source: SpanwiseSource = SpanwiseSource.QUADRATIC
     spanwise_coupling: Coupling = Coupling.SLAVED
-    max_tip_deflection: float = 0.45
+    max_tip_deflection: float = 0.55
     min_tip_deflection: float = 0.15
     increments_per_case: int = 4
     sample_margin: float = 1.0
     negative_fraction: float = 0.25
     perturbed_fraction: float = 0.8
+    tip_load_fraction: float = 0.8
+    tip_load_deflection: float = 0.3
     perturbation_scale: float = 0.1
     perturbation_tip: float = 0.02
     perturbation_twist: float = math.radians(2.0)
@@ -383,6 +409,8 @@ def generate_load_cases(
         if abs(d_lin) < 1e-9 * L:
             raise ValueError("aero_load gives no tip deflection for a load shape")
         aero_cases[c] = f * (signs[c] * targets[c] * L / abs(d_lin))
+    if settings.tip_load_fraction > 0:
+        aero_cases += _tip_test_loads(mesh, fixed, aero_cases, settings, lin_resp)
     # modal perturbations: amplitude of each mode's linear response = perturbation_scale x its
     # RMS response to the aero cases, but at least the floor perturbation_tip / _twist
     q_aero = aero_cases.reshape(n_cases, -1) @ linear.shapes / omega2
@@ -411,6 +439,37 @@ def generate_load_cases(
         if d_tot > settings.max_tip_deflection * L:  # keep the case within the training range
             case_loads[c] *= settings.max_tip_deflection * L / d_tot
     return case_loads
+
+
+def _tip_test_loads(mesh: BeamMesh, fixed: np.ndarray, cases: np.ndarray,
+                    settings: IdentificationSettings, lin_resp) -> np.ndarray:
+    """Random follower tip loads (c, n_nodes, 6) for a share ``tip_load_fraction`` of the cases.
+
+    Each is a tip force along the flap normal sized to up to ``tip_load_deflection`` x the case's
+    own linear tip deflection, a tip chord force to up to 0.2 ``perturbation_max_chord`` x
+    semispan of linear chordwise tip displacement (0.5 gave worse tip chord-force validation
+    cases: the fit spent itself on strongly chord-bent states), and a tip torque to up to
+    ``perturbation_max_twist`` / 2 of linear tip twist, each with a random sign.  A concentrated
+    load twists a bent wing differently from a distributed one with the same modal force (the
+    torque of a chord force grows with the height of its point of application above each
+    section), so the ROM only represents tip loads if they are in its training family.
+    Drawn from their own random stream: the other cases do not change with the share.
+    """
+    rng = np.random.default_rng([settings.seed, 1])
+    n_cases, n_nodes = cases.shape[:2]
+    L = wing_axes(mesh, fixed).semispan
+    unit = tip_attachment_loads(mesh, fixed).T.reshape(3, n_nodes, 6)  # torque, flap, chord
+    twist_per_torque = lin_resp(unit[0])[2]
+    defl_per_force = lin_resp(unit[1])[0]
+    chord_per_force = lin_resp(unit[2])[1]
+    out = np.zeros_like(cases)
+    for c in rng.permutation(n_cases)[: int(round(settings.tip_load_fraction * n_cases))]:
+        u = rng.uniform(-1.0, 1.0, 3)
+        d_case = abs(lin_resp(cases[c])[0])
+        out[c] = (u[0] * 0.5 * settings.perturbation_max_twist / twist_per_torque * unit[0]
+                  + u[1] * settings.tip_load_deflection * d_case / defl_per_force * unit[1]
+                  + u[2] * 0.2 * settings.perturbation_max_chord * L / chord_per_force * unit[2])
+    return out
 
 
 def solve_training_states(
@@ -479,7 +538,7 @@ def fit_rom(
     basis = build_basis(mesh, K, M, fixed, n_flap=settings.n_flap, n_chord=settings.n_chord,
                         n_torsion=settings.n_torsion, n_spanwise=settings.n_spanwise,
                         spanwise_fields=fields, n_static=settings.n_static_corrections,
-                        static_loads=data.static_loads)
+                        static_loads=data.static_loads, mode_set=settings.mode_set)
     Q = basis.project(U)
     Fm = data.nodal_load @ basis.shapes
     E1 = basis.stiffness
@@ -562,12 +621,13 @@ def identify_rom(
     static_loads = None
     if settings.n_static_corrections > 0:
         modes = build_basis(mesh, K, M, fixed, n_flap=settings.n_flap, n_chord=settings.n_chord,
-                            n_torsion=settings.n_torsion, n_spanwise=0)
+                            n_torsion=settings.n_torsion, n_spanwise=0, mode_set=settings.mode_set)
         static_loads = static_correction_loads(mesh, fixed, aero_load, modes,
                                                settings.static_correction_source)
     linear = build_basis(mesh, K, M, fixed, n_flap=settings.n_flap,
                          n_chord=settings.n_chord, n_torsion=settings.n_torsion, n_spanwise=0,
-                         n_static=settings.n_static_corrections, static_loads=static_loads)
+                         n_static=settings.n_static_corrections, static_loads=static_loads,
+                         mode_set=settings.mode_set)
     case_loads = generate_load_cases(mesh, fixed, aero_load, settings, linear, M)
     timings["loads_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()

@@ -9,7 +9,7 @@ modes, :mod:`simulator.rom.basis`).  The physical displacement is recovered as
 
 for the translations, where the optional nonlinear expansion X2, X3 (implicit condensation and
 expansion style, fitted on the part of the FE translations outside the basis) carries what the
-basis cannot, e.g. the foreshortening shapes beyond the two spanwise modes.  It is M-orthogonal
+basis cannot, e.g. the foreshortening shapes beyond the spanwise modes.  It is M-orthogonal
 to Phi, so projecting a recovered field returns q.
 
 Nodal rotations: the rotational rows theta = Phi_r q are linear rotation vectors.  With

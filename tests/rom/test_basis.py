@@ -7,9 +7,11 @@ closed-form first flap mode's foreshortening -1/2 int (w')^2, and exact linear a
 import numpy as np
 import pytest
 
-from simulator.rom.basis import build_basis, classify_modes, foreshortening_fields, linear_modes
+from simulator.rom.basis import LinearModeSet, build_basis, classify_modes, foreshortening_fields, linear_modes
 from simulator.structure.assembly import mass_matrix, stiffness_matrix
+from simulator.structure.statics import StaticLoad, solve_linear_static
 
+from .strip_aero import lift_with_tip_loads
 from .wings import tapered_wing, uniform_wing
 
 
@@ -171,3 +173,40 @@ def test_static_correction_source_is_typed():
     assert IdentificationSettings().static_correction_source is StaticCorrectionSource.AERO
     assert '"static_correction_source": "tip"' in IdentificationSettings(
         static_correction_source=StaticCorrectionSource.TIP).to_json()
+
+
+def test_decoupled_ritz_modes_are_modes_and_fix_the_static_twist():
+    """On the inertially coupled tapered wing: the Ritz modes are M-orthonormal and K-orthogonal,
+    bound the eigenfrequencies from above and match the first five to 0.1 % (Rayleigh-Ritz); and
+    the tip twist of their linear static solution of a lift + tip-force load with a pitching
+    moment stays within 2 % of the linear FE (the reference) for 2 to 5 torsion modes (measured
+    0.3-1.5 %), whereas that of the coupled eigenmodes swings with the count (measured -5.9 % to
+    +3.9 %): each coupled mode carries twist, and a truncated sum leaves some uncancelled."""
+    w = tapered_wing()
+    K, M = stiffness_matrix(w.mesh), mass_matrix(w.mesh)
+    Kd, Md = K.toarray() if hasattr(K, "toarray") else K, M.toarray() if hasattr(M, "toarray") else M
+    ritz = build_basis(w.mesh, K, M, w.fixed, mode_set=LinearModeSet.DECOUPLED_RITZ, n_torsion=4,
+                       n_spanwise=0)
+    n = ritz.n
+    np.testing.assert_allclose(ritz.mass, np.eye(n), atol=1e-10)
+    off = ritz.stiffness - np.diag(np.diag(ritz.stiffness))
+    assert np.abs(off).max() < 1e-8 * np.abs(np.diag(ritz.stiffness)).max()
+    f_exact, _ = linear_modes(Kd, Md, w.fixed, n)
+    assert np.all(ritz.frequencies_hz >= f_exact * (1 - 1e-9))
+    np.testing.assert_allclose(ritz.frequencies_hz[:5], f_exact[:5], rtol=1e-3)
+
+    f = lift_with_tip_loads(w.mesh, distribution="elliptic", tip_force=0.2, chord=w.chord,
+                            moment_arm_chords=0.15)
+    lin = solve_linear_static(w.mesh, w.fixed, StaticLoad(follower=f))
+    tip = int(np.argmax(np.linalg.norm(w.mesh.nodes, axis=1)))
+    span = w.mesh.nodes[tip] / np.linalg.norm(w.mesh.nodes[tip])
+    twist_fe = lin.rotation_vector[tip] @ span
+
+    def twist_error(mode_set, n_torsion):
+        b = build_basis(w.mesh, K, M, w.fixed, mode_set=mode_set, n_torsion=n_torsion, n_spanwise=0)
+        q = np.linalg.solve(b.stiffness, b.shapes.T @ f.ravel())
+        return abs((b.shapes @ q).reshape(-1, 6)[tip, 3:] @ span / twist_fe - 1)
+
+    counts = range(2, 6)
+    assert max(twist_error(LinearModeSet.DECOUPLED_RITZ, k) for k in counts) < 0.02
+    assert max(twist_error(LinearModeSet.COUPLED, k) for k in counts) > 0.03

@@ -42,14 +42,12 @@ def test_one_g_tip_deflection_of_assembled_rom_aircraft_within_2_percent_of_full
     axes, fe, rom, _ = one_g
     assert 0.08 < fe.deflection / axes.semispan < 0.25  # a large 1 g deflection: very flexible
     assert rom.deflection == pytest.approx(fe.deflection, rel=0.02)
-    # regression guard while twist and foreshortening miss the 2 % target (next test)
-    assert rom.twist == pytest.approx(fe.twist, rel=0.05)
-    assert rom.foreshortening == pytest.approx(fe.foreshortening, rel=0.04)
 
 
-@pytest.mark.xfail(strict=True, reason="wing ROM: tip twist +3.2 %, foreshortening -2.4 % at 1 g "
-                   "(modal truncation of the coupled torsion and of the foreshortening)")
 def test_one_g_tip_twist_and_foreshortening_within_2_percent_of_full_fe(one_g):
+    """Measured: twist +0.8 %, foreshortening -1.7 %.  With two spanwise modes the foreshortening
+    is -2.5 % (the third carries the part of the root rotation of the wing), and with the coupled
+    eigenmodes the twist was +3.2 % (basis truncation)."""
     _, fe, rom, _ = one_g
     assert rom.twist == pytest.approx(fe.twist, rel=0.02)
     assert rom.foreshortening == pytest.approx(fe.foreshortening, rel=0.02)
