@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
+import scipy.sparse
 
 
 @dataclass(frozen=True)
@@ -96,6 +97,15 @@ def _cubic_lookup(n: int) -> np.ndarray:
                     table[perm] = m
                 m += 1
     return table
+
+
+@lru_cache(maxsize=64)
+def _sparse_derivatives(n: int):
+    """quad_deriv and cubic_deriv of :func:`monomial_tables` as sparse (n_quad, n n) and
+    (n_cubic, n n_quad) matrices (cached)."""
+    t = monomial_tables(n)
+    return (scipy.sparse.csr_matrix(t.quad_deriv.reshape(t.n_quad, -1)),
+            scipy.sparse.csr_matrix(t.cubic_deriv.reshape(t.n_cubic, -1)))
 
 
 @lru_cache(maxsize=64)
@@ -185,8 +195,9 @@ class ModalPolynomial:
         # Force: F = [E1 E2 E3] @ z, z = [q, m2, m3] = prod(v[triple]), v = [1, q].
         object.__setattr__(self, "_coef", np.ascontiguousarray(np.hstack([E1, E2, E3])))
         # Tangent: T[i, k] = E1[i, k] + G2[i, k, :] @ q + G3[i, k, :] @ m2 = Tc[(i,k), :] @ [1, q, m2].
-        G2 = np.einsum("im,mkr->ikr", E2, t.quad_deriv)
-        G3 = np.einsum("im,mkr->ikr", E3, t.cubic_deriv)
+        D2, D3 = _sparse_derivatives(n)  # G = E @ D, D with at most 3 entries per monomial
+        G2 = np.asarray((D2.T @ E2.T).T).reshape(n_out, n, n)
+        G3 = np.asarray((D3.T @ E3.T).T).reshape(n_out, n, t.n_quad)
         tcoef = np.concatenate([E1[:, :, None], G2, G3], axis=2).reshape(n_out * n, 1 + n + t.n_quad)
         object.__setattr__(self, "_tcoef", np.ascontiguousarray(tcoef))
         object.__setattr__(self, "_triple", t.triple)
