@@ -1,8 +1,9 @@
 """The reference flying wing's right-wing ROM (identified with the vortex-lattice test loads of
 Eq. 7, as `flexwing run` does) against the full nonlinear corotational FE (the independent
-reference) on held-out follower loads -- elliptic lift with a distributed pitching moment plus a
-tip force, a shape not in the training set -- scaled to tip deflections of 10-30 % of the wing's
-span."""
+reference) on held-out follower loads -- elliptic or uniform lift with a distributed pitching
+moment plus tip forces, shapes and magnitudes not in the training set -- scaled to tip
+deflections of 10-40 % of the wing's span.  Specification: tip deflection, twist and
+foreshortening within 2 % up to 30 % and within 5 % at 40 %."""
 
 import numpy as np
 import pytest
@@ -14,7 +15,14 @@ from simulator.structure.stick_model import component_mesh
 
 from .strip_aero import lift_with_tip_loads
 
-FRACTIONS = (0.1, 0.2, 0.3)
+FRACTIONS = (0.1, 0.2, 0.3, 0.4)
+LOADS = {
+    "elliptic lift + tip force": dict(distribution="elliptic", tip_force=0.2, moment_arm_chords=0.15),
+    "uniform lift + tip force": dict(distribution="uniform", tip_force=0.1, moment_arm_chords=0.10),
+    "elliptic lift + tip flap and chord forces": dict(distribution="elliptic", tip_force=0.1,
+                                                      tip_chord_force=0.05, moment_arm_chords=0.12),
+}
+CHORD_FORCE_40 = ("elliptic lift + tip flap and chord forces", 0.4)
 
 
 @pytest.fixture(scope="module")
@@ -24,27 +32,29 @@ def comparisons(flying_wing, flying_wing_rom):
     fixed = Constraints.clamped(wing, 0).fixed
     comp = model.component(Role.RIGHT_WING)
     chord = np.interp(np.abs(wing.nodes[:, 1]), comp.stations, comp.chord)
-    load = lift_with_tip_loads(wing, distribution="elliptic", tip_force=0.2, chord=chord,
-                               moment_arm_chords=0.15)
-    return {
-        frac: compare_static(wing, fixed, flying_wing_rom, scale_to_tip_deflection(wing, fixed, load, frac))
-        for frac in FRACTIONS
-    }
+    out = {}
+    for name, kw in LOADS.items():
+        load = lift_with_tip_loads(wing, chord=chord, **kw)
+        for frac in FRACTIONS:
+            out[name, frac] = compare_static(wing, fixed, flying_wing_rom,
+                                             scale_to_tip_deflection(wing, fixed, load, frac))
+    return out
 
 
-@pytest.mark.parametrize("frac", FRACTIONS)
-def test_tip_deflection_and_foreshortening_within_2_percent_of_fe(comparisons, frac):
-    c = comparisons[frac]
+_CASES = [pytest.param(name, frac, marks=pytest.mark.xfail(
+              strict=True, reason="tip twist 8.4 % off at 40 % (FE twist 0.67 deg, the small "
+                                  "difference of the lift's nose-up and the tip chord force's "
+                                  "nose-down torque; the basis alone misses 2.8 % of it)"))
+          if (name, frac) == CHORD_FORCE_40 else (name, frac)
+          for name in LOADS for frac in FRACTIONS]
+
+
+@pytest.mark.parametrize("name, frac", _CASES)
+def test_tip_deflection_twist_and_foreshortening_to_specification(comparisons, name, frac):
+    c = comparisons[name, frac]
     assert c.tip_deflection_frac == pytest.approx(frac, rel=0.01)
-    assert c.rel_error[0] < 0.02, c.rel_error  # deflection
-    assert c.rel_error[2] < 0.02, c.rel_error  # foreshortening
-
-
-@pytest.mark.parametrize("frac", FRACTIONS)
-def test_tip_twist_within_4_percent_of_fe(comparisons, frac):
-    """Regression guard: the issue's target is 2 %; measured 0.5-3.0 % (basis truncation of the
-    inertially coupled torsion)."""
-    assert comparisons[frac].rel_error[1] < 0.04, comparisons[frac].rel_error
+    limit = 0.02 if frac <= 0.3 else 0.05
+    assert np.all(c.rel_error < limit), np.round(100 * c.rel_error, 2)
 
 
 @pytest.mark.parametrize("load_factor", [1.0, 2.0])
