@@ -475,15 +475,13 @@ def build_basis(
             fields = fields * np.array([w[a] * w[b] for a, b in pairs])[None, :]
         else:
             fields = np.asarray(spanwise_fields, float)
-        Psi = dominant_fields(fields, Md, n_spanwise, orthogonal_to=Phi)
-        Kss = Psi.T @ Kd @ Psi
-        w2, R = np.linalg.eigh(0.5 * (Kss + Kss.T))
-        Psi = _sign_convention(Psi @ R)
+        # M-orthonormal already: the Ritz solve only diagonalises their stiffness block
+        f_span, Psi = ritz_modes(Kd, Md, dominant_fields(fields, Md, n_spanwise, orthogonal_to=Phi))
         Phi = np.hstack([Phi, Psi])
         for k in range(n_spanwise):
             labels.append(f"span{k + 1}")
             kind_list.append("spanwise")
-        freqs += list(np.sqrt(np.clip(w2, 0, None)) / (2 * np.pi))
+        freqs += list(f_span)
     mass = Phi.T @ Md @ Phi
     stiff = Phi.T @ Kd @ Phi
     projector = np.linalg.solve(mass, Phi.T @ Md)
