@@ -78,18 +78,10 @@ def _micro_benchmark(rom, repeats: int = 5000) -> float:
     return (time.perf_counter() - t0) / repeats * 1e6
 
 
-def run_benchmark(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_load=None,
-                  settings: IdentificationSettings = IdentificationSettings(),
-                  fractions=(0.1, 0.2, 0.3, 0.4)) -> dict:
-    """Identify the ROM of ``mesh`` and compare it with the FE on held-out follower loads."""
+def held_out_loads(mesh: BeamMesh, chord: np.ndarray) -> dict[str, np.ndarray]:
+    """The held-out follower loads (n_nodes, 6) by name: shapes never used in the regression."""
     strip = _strip()
-    if aero_load is None:
-        aero_load = strip.strip_theory_load(mesh, chord)
-    t0 = time.perf_counter()
-    ident = identify_rom(mesh, fixed, aero_load, settings)
-    identify_s = time.perf_counter() - t0
-    rom = ident.rom
-    held_out = {
+    return {
         "elliptic lift + tip force": strip.lift_with_tip_loads(
             mesh, distribution="elliptic", tip_force=0.2, chord=chord, moment_arm_chords=0.15),
         "uniform lift + tip force": strip.lift_with_tip_loads(
@@ -98,6 +90,11 @@ def run_benchmark(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_loa
             mesh, distribution="elliptic", tip_force=0.1, tip_chord_force=0.05, chord=chord,
             moment_arm_chords=0.12),
     }
+
+
+def held_out_cases(mesh: BeamMesh, fixed: np.ndarray, rom, held_out: dict, fractions) -> tuple[list, float, float]:
+    """(case rows of the JSON summary, FE solve time [s], ROM solve time [s]) of each held-out
+    load scaled to each tip deflection fraction."""
     cases, fe_s, rom_s = [], 0.0, 0.0
     for name, f in held_out.items():
         for frac in fractions:
@@ -113,6 +110,45 @@ def run_benchmark(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_loa
                 "rel_error_foreshortening": float(c.rel_error[2]),
                 "in_training": False,
             })
+    return cases, fe_s, rom_s
+
+
+def seed_scatter(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_load, settings: IdentificationSettings,
+                 seeds, fractions=(0.1, 0.2, 0.3, 0.4)) -> list[dict]:
+    """Worst held-out errors of ROMs identified with other random training draws (``seeds``).
+
+    The training loads are random (Eq. 7 weights, modal perturbations, tip loads); this shows how
+    much the held-out accuracy depends on the draw, not only on the settings.  Per seed: the
+    largest relative error of each tip measure over the cases up to 30 % and at 40 %.
+    """
+    held_out = held_out_loads(mesh, chord)
+    out = []
+    for seed in seeds:
+        rom = identify_rom(mesh, fixed, aero_load, dataclasses.replace(settings, seed=int(seed))).rom
+        cases, _, _ = held_out_cases(mesh, fixed, rom, held_out, fractions)
+        row = {"seed": int(seed)}
+        for label, sel in (("to_30pct", lambda c: c["tip_deflection_frac_semispan"] <= 0.35),
+                           ("at_40pct", lambda c: c["tip_deflection_frac_semispan"] > 0.35)):
+            chosen = [c for c in cases if sel(c)]
+            row[f"max_rel_error_{label}"] = {
+                k: max((c[f"rel_error_{k}"] for c in chosen), default=float("nan"))
+                for k in ("deflection", "twist", "foreshortening")}
+        out.append(row)
+    return out
+
+
+def run_benchmark(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_load=None,
+                  settings: IdentificationSettings = IdentificationSettings(),
+                  fractions=(0.1, 0.2, 0.3, 0.4)) -> dict:
+    """Identify the ROM of ``mesh`` and compare it with the FE on held-out follower loads."""
+    if aero_load is None:
+        aero_load = _strip().strip_theory_load(mesh, chord)
+    t0 = time.perf_counter()
+    ident = identify_rom(mesh, fixed, aero_load, settings)
+    identify_s = time.perf_counter() - t0
+    rom = ident.rom
+    held_out = held_out_loads(mesh, chord)
+    cases, fe_s, rom_s = held_out_cases(mesh, fixed, rom, held_out, fractions)
     # without the spanwise modes (same FE states, refitted)
     rom0, *_ = fit_rom(mesh, fixed, ident.data, dataclasses.replace(settings, n_spanwise=0))
     f30 = scale_to_tip_deflection(mesh, fixed, held_out["elliptic lift + tip force"], 0.3)
@@ -153,7 +189,12 @@ def main(argv=None) -> int:
     ap.add_argument("--model", metavar="PATH", nargs="?", const="", default=None,
                     help="aircraft model TOML: benchmark its right wing (default: tapered test wing;"
                          " without PATH: the built-in flying wing)")
+    ap.add_argument("--seeds", type=int, default=0, metavar="N",
+                    help="also identify with N other random training draws (seeds 1..N) and report"
+                         " each one's worst held-out errors (adds 'seed_scatter' to the JSON)")
     args = ap.parse_args(argv)
+    if args.seeds < 0:
+        ap.error(f"--seeds must be >= 0, got {args.seeds}")
     if args.model is None:
         mesh, fixed, chord = test_wing()
         aero_load = None
@@ -162,8 +203,12 @@ def main(argv=None) -> int:
         mesh, fixed, chord, aero_load = flying_wing(args.model or None)
         wing = f"right wing of {args.model or 'the built-in model'} (vortex-lattice test loads)"
     res = run_benchmark(mesh, fixed, chord, aero_load=aero_load)
+    if args.seeds:
+        settings = IdentificationSettings()
+        res["seed_scatter"] = seed_scatter(mesh, fixed, chord, aero_load or _strip().strip_theory_load(mesh, chord),
+                                           settings, range(settings.seed + 1, settings.seed + 1 + args.seeds))
     if args.json:
-        keys = ("cases", "identify_s", "fe_solve_s", "rom_solve_s")
+        keys = ("cases", "identify_s", "fe_solve_s", "rom_solve_s") + (("seed_scatter",) if args.seeds else ())
         print(json.dumps({k: res[k] for k in keys}, indent=1))
         return 0
     print(f"ROM vs nonlinear FE: {wing}, {mesh.n_elements} elements, {res['n_modes']} ROM coordinates")
@@ -183,6 +228,11 @@ def main(argv=None) -> int:
     for k, v in res["tangent_frequencies"].items():
         print(f"  tangent frequencies about the {k} state, FE  [Hz]: {v['fe_hz']}")
         print(f"                                      ROM error [%]: {np.round(100 * np.array(v['rel_error']), 2).tolist()}")
+    for row in res.get("seed_scatter", []):
+        a, b = row["max_rel_error_to_30pct"], row["max_rel_error_at_40pct"]
+        print(f"  training draw seed {row['seed']}: worst error to 30 % (defl/twist/fore) "
+              f"{100 * a['deflection']:.2f}/{100 * a['twist']:.2f}/{100 * a['foreshortening']:.2f} %, "
+              f"at 40 % {100 * b['deflection']:.2f}/{100 * b['twist']:.2f}/{100 * b['foreshortening']:.2f} %")
     print(f"  force + tangent evaluation: {res['force_tangent_us']:.1f} us")
     print(f"  static solves: FE {res['fe_solve_s']:.2f} s, ROM {res['rom_solve_s']:.3f} s "
           f"(ROM {res['rom_fe_speed_ratio']:.0f}x faster)")

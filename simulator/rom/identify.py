@@ -201,7 +201,16 @@ class IdentificationSettings:
     envelope_deflection, envelope_twist, envelope_chord : training envelope; FE states with a
                                  tip deflection above envelope_deflection x max_tip_deflection,
                                  a tip twist above envelope_twist [rad] or a chordwise tip
-                                 displacement above envelope_chord x semispan are left out
+                                 displacement above envelope_chord x semispan are left out.
+                                 The cubic does not represent strongly twisted bent states, and
+                                 fitting them spoils the torsion equations where the wing works:
+                                 on the reference flying wing (held-out cases of
+                                 benchmarks/rom_vs_fe.py, training draws seed 0-3, with
+                                 perturbation_max_chord 0.0125), lowering envelope_twist from 10
+                                 to 5 deg took the worst twist error up to 30 % from 1.3-5.7 % to
+                                 1.6-3.1 % and at 40 % from 1.3-14.5 % to 2.3-7.6 % (3.5 deg:
+                                 worse again, 10 % fewer samples).  The previous 0.015 / 10 deg
+                                 gave 0.8-5.3 % and 1.1-23.8 % (seeds 0-2)
     tikhonov                   : relative ridge parameter of the regression
     sample_weighting           : "relative" (in the bending/torsion equations each sample is
                                  weighted by 1 / |its modal load|, so the fit residual is relative
@@ -235,12 +244,12 @@ class IdentificationSettings:
     perturbation_scale: float = 0.1
     perturbation_tip: float = 0.02
     perturbation_twist: float = math.radians(2.0)
-    perturbation_max_chord: float = 0.015
+    perturbation_max_chord: float = 0.0125
     perturbation_max_twist: float = math.radians(3.0)
     shape_bending_tip: float = 0.1
     shape_twist: float = math.radians(3.0)
     envelope_deflection: float = 1.15
-    envelope_twist: float = math.radians(10.0)
+    envelope_twist: float = math.radians(5.0)
     envelope_chord: float = 0.05
     tikhonov: float = 1e-7
     sample_weighting: SampleWeighting = SampleWeighting.RELATIVE

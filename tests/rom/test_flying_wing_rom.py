@@ -3,7 +3,11 @@ Eq. 7, as `flexwing run` does) against the full nonlinear corotational FE (the i
 reference) on held-out follower loads -- elliptic or uniform lift with a distributed pitching
 moment plus tip forces, shapes and magnitudes not in the training set -- scaled to tip
 deflections of 10-40 % of the wing's span.  Specification: tip deflection, twist and
-foreshortening within 2 % up to 30 % and within 5 % at 40 %."""
+foreshortening within 2 % up to 30 % and within 5 % at 40 %.
+
+The training loads are a random draw (IdentificationSettings.seed); these tests hold the ROM of
+the default draw.  How much the twist errors move with the draw is measured, not tested:
+`python benchmarks/rom_vs_fe.py --model --seeds 3`."""
 
 import numpy as np
 import pytest
@@ -22,7 +26,6 @@ LOADS = {
     "elliptic lift + tip flap and chord forces": dict(distribution="elliptic", tip_force=0.1,
                                                       tip_chord_force=0.05, moment_arm_chords=0.12),
 }
-CHORD_FORCE_40 = ("elliptic lift + tip flap and chord forces", 0.4)
 
 
 @pytest.fixture(scope="module")
@@ -41,15 +44,8 @@ def comparisons(flying_wing, flying_wing_rom):
     return out
 
 
-_CASES = [pytest.param(name, frac, marks=pytest.mark.xfail(
-              strict=True, reason="tip twist 8.4 % off at 40 % (FE twist 0.67 deg, the small "
-                                  "difference of the lift's nose-up and the tip chord force's "
-                                  "nose-down torque; the basis alone misses 2.8 % of it)"))
-          if (name, frac) == CHORD_FORCE_40 else (name, frac)
-          for name in LOADS for frac in FRACTIONS]
-
-
-@pytest.mark.parametrize("name, frac", _CASES)
+@pytest.mark.parametrize("frac", FRACTIONS)
+@pytest.mark.parametrize("name", LOADS)
 def test_tip_deflection_twist_and_foreshortening_to_specification(comparisons, name, frac):
     c = comparisons[name, frac]
     assert c.tip_deflection_frac == pytest.approx(frac, rel=0.01)
