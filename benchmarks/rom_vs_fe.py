@@ -89,6 +89,9 @@ def held_out_loads(mesh: BeamMesh, chord: np.ndarray) -> dict[str, np.ndarray]:
         "elliptic lift + tip flap and chord forces": strip.lift_with_tip_loads(
             mesh, distribution="elliptic", tip_force=0.1, tip_chord_force=0.05, chord=chord,
             moment_arm_chords=0.12),
+        "uniform lift + tip force and tip torque": strip.lift_with_tip_loads(
+            mesh, distribution="uniform", tip_force=0.15, tip_torque=0.005, chord=chord,
+            moment_arm_chords=0.08),
     }
 
 
