@@ -4,12 +4,13 @@
     python benchmarks/rom_vs_fe.py --json     # machine-readable summary
     python benchmarks/rom_vs_fe.py --model simulator/model/data/flying_wing.toml
 
-The identification loads are the aerodynamic loads of mode-shape combinations (Eq. 7).  Until the
-vortex-lattice loads are wired in, they come from the strip-theory STAND-IN of
-``tests/rom/strip_aero.py`` (lift ~ chord (alpha0 + twist), moment about the elastic axis); pass
-any ``aero_load(shape (n, 6)) -> (n, 6)`` to :func:`run_benchmark` to use another.  The held-out
-cases (never used in the regression) are distributed follower lift with a pitching moment plus
-tip loads.
+The identification loads are the aerodynamic loads of mode-shape combinations (Eq. 7): the
+vortex-lattice loads of the deformed wing with ``--model``, and for the tapered test wing the
+strip-theory stand-in of ``tests/rom/strip_aero.py`` (lift ~ chord (alpha0 + twist), moment about
+the elastic axis); pass any ``aero_load(shape (n, 6)) -> (n, 6)`` to :func:`run_benchmark` to use
+another.  The held-out cases (never used in the regression, ``HELD_OUT_LOADS`` there) are
+distributed follower lift with a pitching moment plus tip loads.  ``--seeds N`` repeats the
+identification with other random training draws.
 """
 
 from __future__ import annotations
@@ -81,18 +82,7 @@ def _micro_benchmark(rom, repeats: int = 5000) -> float:
 def held_out_loads(mesh: BeamMesh, chord: np.ndarray) -> dict[str, np.ndarray]:
     """The held-out follower loads (n_nodes, 6) by name: shapes never used in the regression."""
     strip = _strip()
-    return {
-        "elliptic lift + tip force": strip.lift_with_tip_loads(
-            mesh, distribution="elliptic", tip_force=0.2, chord=chord, moment_arm_chords=0.15),
-        "uniform lift + tip force": strip.lift_with_tip_loads(
-            mesh, distribution="uniform", tip_force=0.1, chord=chord, moment_arm_chords=0.10),
-        "elliptic lift + tip flap and chord forces": strip.lift_with_tip_loads(
-            mesh, distribution="elliptic", tip_force=0.1, tip_chord_force=0.05, chord=chord,
-            moment_arm_chords=0.12),
-        "uniform lift + tip force and tip torque": strip.lift_with_tip_loads(
-            mesh, distribution="uniform", tip_force=0.15, tip_torque=0.005, chord=chord,
-            moment_arm_chords=0.08),
-    }
+    return {name: strip.lift_with_tip_loads(mesh, chord=chord, **kw) for name, kw in strip.HELD_OUT_LOADS.items()}
 
 
 def held_out_cases(mesh: BeamMesh, fixed: np.ndarray, rom, held_out: dict, fractions) -> tuple[list, float, float]:

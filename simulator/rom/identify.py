@@ -620,7 +620,8 @@ def identify_rom(
     mesh      : the wing (root clamped by ``fixed``; the tip is the node farthest from the root)
     fixed     : (k,) constrained DOFs, or a ``Constraints``
     aero_load : shape displacement (n_nodes, 6) -> nodal loads (n_nodes, 6) of the deformed shape,
-                applied as follower loads (the lead wires the VLM in; tests use a strip stand-in)
+                applied as follower loads (the vortex lattice, simulator.aero.air_loads.wing_test_load,
+                for an aircraft model; the tapered test wing uses a strip-theory stand-in)
     """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()

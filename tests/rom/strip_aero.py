@@ -1,8 +1,8 @@
 """DEVELOPMENT STAND-IN for the aerodynamic test loads of the ROM identification (Eq. 7).
 
 NOT the project's aerodynamics (that is the vortex lattice in ``simulator.aero``).  A strip-theory
-load generator, independent of the ROM, used only by the ROM tests and benchmark until the lead
-wires the VLM in: for a shape displacement (n_nodes, 6),
+load generator, independent of the ROM, used by the tapered test wing's ROM tests and benchmark
+(the flying wing's ROM is identified with the vortex lattice): for a shape displacement (n_nodes, 6),
 
     lift per unit span      l(s) = q_inf c(s) 2 pi (alpha0 + theta(s))      along local z
     moment per unit span    m(s) = l(s) d(s)                                about the span axis
@@ -50,6 +50,18 @@ def strip_theory_load(mesh: BeamMesh, chord: np.ndarray, *, dynamic_pressure: fl
         return out
 
     return aero_load
+
+
+# The held-out validation loads of the ROM tests and benchmarks/rom_vs_fe.py (keyword arguments of
+# lift_with_tip_loads besides mesh and chord): shapes never used in the identification.
+HELD_OUT_LOADS = {
+    "elliptic lift + tip force": dict(distribution="elliptic", tip_force=0.2, moment_arm_chords=0.15),
+    "uniform lift + tip force": dict(distribution="uniform", tip_force=0.1, moment_arm_chords=0.10),
+    "elliptic lift + tip flap and chord forces": dict(distribution="elliptic", tip_force=0.1,
+                                                      tip_chord_force=0.05, moment_arm_chords=0.12),
+    "uniform lift + tip force and tip torque": dict(distribution="uniform", tip_force=0.15,
+                                                    tip_torque=0.005, moment_arm_chords=0.08),
+}
 
 
 def lift_with_tip_loads(mesh: BeamMesh, *, distribution: str = "elliptic", total_lift: float = 1.0,

@@ -17,17 +17,10 @@ from simulator.rom.validation import compare_static, scale_to_tip_deflection
 from simulator.structure.assembly import Constraints
 from simulator.structure.stick_model import component_mesh
 
-from .strip_aero import lift_with_tip_loads
+from .strip_aero import HELD_OUT_LOADS, lift_with_tip_loads
 
 FRACTIONS = (0.1, 0.2, 0.3, 0.4)
-LOADS = {
-    "elliptic lift + tip force": dict(distribution="elliptic", tip_force=0.2, moment_arm_chords=0.15),
-    "uniform lift + tip force": dict(distribution="uniform", tip_force=0.1, moment_arm_chords=0.10),
-    "elliptic lift + tip flap and chord forces": dict(distribution="elliptic", tip_force=0.1,
-                                                      tip_chord_force=0.05, moment_arm_chords=0.12),
-    "uniform lift + tip force and tip torque": dict(distribution="uniform", tip_force=0.15,
-                                                    tip_torque=0.005, moment_arm_chords=0.08),
-}
+LOADS = HELD_OUT_LOADS
 # A concentrated tip torque twists the wing linearly along the span; four torsion modes carry
 # only ~95 % of that static twist (uniform bar: their tip participations sum to
 # 8/pi^2 (1 + 1/9 + 1/25 + 1/49) = 0.950), so the ROM's tip twist is 5-7 % off already in the
