@@ -190,7 +190,7 @@ def main(argv=None) -> int:
         ap.error(f"--seeds must be >= 0, got {args.seeds}")
     if args.model is None:
         mesh, fixed, chord = test_wing()
-        aero_load = None
+        aero_load = _strip().strip_theory_load(mesh, chord)
         wing = "tapered test wing (strip-theory test loads)"
     else:
         mesh, fixed, chord, aero_load = flying_wing(args.model or None)
@@ -198,8 +198,8 @@ def main(argv=None) -> int:
     res = run_benchmark(mesh, fixed, chord, aero_load=aero_load)
     if args.seeds:
         settings = IdentificationSettings()
-        res["seed_scatter"] = seed_scatter(mesh, fixed, chord, aero_load or _strip().strip_theory_load(mesh, chord),
-                                           settings, range(settings.seed + 1, settings.seed + 1 + args.seeds))
+        seeds = range(settings.seed + 1, settings.seed + 1 + args.seeds)
+        res["seed_scatter"] = seed_scatter(mesh, fixed, chord, aero_load, settings, seeds)
     if args.json:
         keys = ("cases", "identify_s", "fe_solve_s", "rom_solve_s") + (("seed_scatter",) if args.seeds else ())
         print(json.dumps({k: res[k] for k in keys}, indent=1))
