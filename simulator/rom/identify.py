@@ -77,7 +77,8 @@ class Coupling(Enum):
 
     FULL = "full"  # every monomial
     SLAVED = "slaved"  # spanwise: only their own equations carry them (see IdentificationSettings)
-    LINEAR = "linear"  # static corrections: linear terms only
+    LINEAR = "linear"  # static corrections: linear terms only in the modes' equations
+    RESIDUAL = "residual"  # static corrections: linear terms only, in their own equations too
 
 
 class StaticCorrectionSource(Enum):
@@ -100,7 +101,7 @@ class RotationRecovery(Enum):
 
 _ENUM_FIELDS = {
     "mode_set": tuple(LinearModeSet),
-    "static_coupling": (Coupling.FULL, Coupling.LINEAR),
+    "static_coupling": (Coupling.FULL, Coupling.LINEAR, Coupling.RESIDUAL),
     "static_correction_source": tuple(StaticCorrectionSource),
     "spanwise_source": tuple(SpanwiseSource),
     "spanwise_coupling": (Coupling.SLAVED, Coupling.FULL),
@@ -132,42 +133,42 @@ class IdentificationSettings:
                                  aircraft (wing root moving with the centre body) is -2.5 % off;
                                  the third brings these to 0.1-0.3 % and -1.7 %.  They are
                                  slaved, so the third costs no load cases
-    n_static_corrections       : static correction vectors added to the linear modes: the linear
-                                 static responses K^-1 f to the aerodynamic load of the undeformed
-                                 wing aero_load(0), to its moment part, and to the lift increments
-                                 of unit twist in each torsion mode (in that order), M-orthogonalised
-                                 against the modes (:func:`correction_loads`,
-                                 :func:`simulator.rom.basis.static_correction_vectors`); they
+    n_static_corrections       : static correction vectors added to the linear modes: linear static
+                                 responses K^-1 f to the loads of ``static_correction_source``,
+                                 M-orthogonalised against the modes
+                                 (:func:`simulator.rom.basis.static_correction_vectors`); they
                                  recover the residual flexibility the truncated modes miss.
-                                 Default 0 (off; the decoupled Ritz basis removed the need).
-                                 Measured with the coupled basis of 3 torsion modes and 1 (the aero_load(0) correction):
-                                 the ten modes miss 3 % of the linear tip twist of the reference
-                                 flying wing under that load, and the 1 g aircraft tip twist error
-                                 falls from +3.2 % to +0.1-0.3 % (foreshortening stays -2.4 %; it
-                                 takes n_spanwise=3 to bring it to -1.6 %), but the uniform test
-                                 wing's twist at 30 % rises to 2.5 % ("full" coupling), and the
-                                 held-out tip-load cases are not helped (their missing twist comes
-                                 from the concentrated tip loads, not from aero_load(0))
-    static_coupling            : "linear" (monomials containing a static-correction coordinate are
-                                 left out of every equation: it adds residual linear flexibility
-                                 only, and needs no extra load cases) or "full" (it enters the
-                                 quadratic and cubic terms like a mode)
-    static_correction_source   : (measured with the coupled basis, 3 torsion modes)
-                                 "aero" (the distributed loads above), "tip" (residual attachment
-                                 modes of the tip node: the static responses to a unit tip torque
-                                 about the span axis, a unit tip force along the flap normal and
-                                 one along the chord axis, in that order, :func:`tip_attachment_loads`)
-                                 or "tip_aero" (the tip loads, then the aero loads).  Default
-                                 "aero".  Measured ("tip", "linear" coupling, flying wing): the
-                                 linear truncation of the held-out tip-load twist vanishes (10 %
-                                 cases 2.8 % -> 0.0-0.1 % with torque + flap force) and the 1 g
-                                 aircraft twist goes +3.2 % -> -1.7 %, but the twist at 20-30 %
-                                 gets worse (0.5 % -> 3.7-4.2 % at 30 %), the tapered test wing's
-                                 30 % twist exceeds its 3 % limit (3.0-4.7 %) and the tip chord
-                                 force case diverges at 30-40 %; with "full" coupling the fit is
-                                 ill-determined (errors of tens of %).  The training states barely
-                                 excite the tip attachment coordinates, so their nonlinear
-                                 couplings are not identified; kept off
+                                 Default 1: the tip-torque attachment mode.  Four torsion modes
+                                 carry only about 95 % of the static twist of a concentrated tip
+                                 torque (uniform bar: 8/pi^2 (1 + 1/9 + 1/25 + 1/49) = 0.950); with
+                                 the attachment mode the held-out "uniform lift + tip force and tip
+                                 torque" case of benchmarks/rom_vs_fe.py goes from 5.6-7.0 % twist
+                                 error to 0.0-1.3 % up to 30 % (training draws seed 0-3), and the
+                                 distributed-load cases stay within +-0.6 % of their error without it
+    static_coupling            : how the static-correction coordinates enter the cubic:
+                                 "residual" (default: linear only, in every equation including
+                                 their own, whose nonlinear terms are zero and not fitted: pure
+                                 residual flexibility, no extra load cases), "linear" (left out
+                                 of the modes' equations, but their own equations get the fitted
+                                 polynomial of the modes) or "full" (they enter the quadratic and
+                                 cubic terms like a mode).  Measured on the flying wing with the
+                                 tip-torque attachment (seeds 0-3, worst twist error up to 30 %):
+                                 "residual" 1.4-3.2 %, "linear" 2.0-8.7 % (the fitted own equation
+                                 picks up the load-dependent nonlinear content of the FE states'
+                                 projection on a stiff local shape), "full" with all three tip
+                                 attachments 16-29 % (their nonlinear couplings are barely excited
+                                 by the training states, so they are not identified)
+    static_correction_source   : "tip" (default: residual attachment modes of the tip node, the
+                                 static responses to a unit tip torque about the span axis, a unit
+                                 tip force along the flap normal and one along the chord axis, in
+                                 that order, :func:`tip_attachment_loads`), "aero" (the
+                                 aerodynamic load of the undeformed wing aero_load(0), its moment
+                                 part and the lift increments of unit twist in each torsion mode,
+                                 :func:`correction_loads`) or "tip_aero" (the tip loads, then the
+                                 aero loads).  With "residual" coupling, the flap and chord force
+                                 attachments as well (3) change the distributed-load cases by
+                                 less than 0.4 % but raise the worst foreshortening error of one
+                                 draw from 1.9 % to 2.3 %
     spanwise_source            : "solutions" (POD of the FE axial fields) or "quadratic"
                                  (-int phi_a' phi_b' of the bending modes)
     spanwise_coupling          : "slaved" (monomials of the bending/torsion coordinates only: the
@@ -228,9 +229,9 @@ class IdentificationSettings:
     n_torsion: int = 4
     mode_set: LinearModeSet = LinearModeSet.DECOUPLED_RITZ
     n_spanwise: int = 3
-    n_static_corrections: int = 0
-    static_coupling: Coupling = Coupling.FULL
-    static_correction_source: StaticCorrectionSource = StaticCorrectionSource.AERO
+    n_static_corrections: int = 1
+    static_coupling: Coupling = Coupling.RESIDUAL
+    static_correction_source: StaticCorrectionSource = StaticCorrectionSource.TIP
     spanwise_source: SpanwiseSource = SpanwiseSource.QUADRATIC
     spanwise_coupling: Coupling = Coupling.SLAVED
     max_tip_deflection: float = 0.55
@@ -376,7 +377,7 @@ def generate_load_cases(
     axes = wing_axes(mesh, fixed)
     L = axes.semispan
     n_static = sum(lab.startswith("static") for lab in linear.labels)
-    n_fit = (linear.n - (n_static if settings.static_coupling is Coupling.LINEAR else 0)
+    n_fit = (linear.n - (n_static if settings.static_coupling is not Coupling.FULL else 0)
              + (settings.n_spanwise if settings.spanwise_coupling is Coupling.FULL else 0))
     unknowns = n_quadratic(n_fit) + n_cubic(n_fit)
     n_inc = max(1, settings.increments_per_case)
@@ -567,10 +568,13 @@ def fit_rom(
     # So the bending/torsion equations use monomials of the bending/torsion coordinates only, and
     # the spanwise equations add q_span q_j q_l (j, l bending), which on the manifold are the
     # quartic terms of the foreshortening (int (cos(theta) - 1) = -theta^2/2 + theta^4/24 ...).
+    # Static corrections with "residual" coupling are residual flexibility only: their equations
+    # stay linear (E2, E3 rows zero) and are not fitted.
     span_idx = [i for i, k in enumerate(basis.kinds) if k == "spanwise"]
-    bend_idx = [i for i, k in enumerate(basis.kinds) if k != "spanwise"]
     static_idx = ([i for i, lab in enumerate(basis.labels) if lab.startswith("static")]
-                  if settings.static_coupling is Coupling.LINEAR else [])
+                  if settings.static_coupling is not Coupling.FULL else [])
+    linear_rows = static_idx if settings.static_coupling is Coupling.RESIDUAL else []
+    bend_idx = [i for i, k in enumerate(basis.kinds) if k != "spanwise" and i not in linear_rows]
     mask = monomial_mask(basis.n, static_idx) if static_idx else None
     if settings.spanwise_coupling is Coupling.SLAVED and span_idx:
         t = monomial_tables(basis.n)
@@ -587,7 +591,10 @@ def fit_rom(
                                         include=mask_span)
         reg = _merge_regressions(basis.n, B, bend_idx, reg_b, span_idx, reg_s)
     else:
-        reg = fit_nonlinear_stiffness(Q, B, tikhonov=settings.tikhonov, weights=weights, include=mask)
+        fit_idx = [i for i in range(basis.n) if i not in linear_rows]
+        reg_f = fit_nonlinear_stiffness(Q, B[:, fit_idx], tikhonov=settings.tikhonov, weights=weights,
+                                        include=mask)
+        reg = _merge_regressions(basis.n, B, fit_idx, reg_f, [], None)
     X2 = X3 = None
     if settings.expansion:
         exp_fit = fit_nonlinear_stiffness(Q, U - Q @ basis.shapes.T, tikhonov=settings.tikhonov,
@@ -638,7 +645,9 @@ def identify_rom(
                          n_chord=settings.n_chord, n_torsion=settings.n_torsion, n_spanwise=0,
                          n_static=settings.n_static_corrections, static_loads=static_loads,
                          mode_set=settings.mode_set)
-    case_loads = generate_load_cases(mesh, fixed, aero_load, settings, linear, M)
+    # residual-flexibility corrections are not identified: the test loads perturb the modes only
+    load_basis = modes if static_loads is not None and settings.static_coupling is Coupling.RESIDUAL else linear
+    case_loads = generate_load_cases(mesh, fixed, aero_load, settings, load_basis, M)
     timings["loads_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()
     data, counts = solve_training_states(mesh, fixed, case_loads, settings)
@@ -701,22 +710,28 @@ def correction_loads(mesh: BeamMesh, fixed: np.ndarray, aero_load: AeroLoad, mod
 
 
 def _merge_regressions(n, B, rows_a, reg_a, rows_b, reg_b) -> RegressionResult:
-    """One RegressionResult from fits of two groups of equations (rows_a, rows_b)."""
+    """One RegressionResult from fits of two groups of equations (rows_a, rows_b; reg_b may be
+    None for no second group).  Rows in neither group keep zero E2, E3 (linear equations) and
+    report a nan equation residual."""
     E2 = np.zeros((n, reg_a.E2.shape[1]))
     E3 = np.zeros((n, reg_a.E3.shape[1]))
-    E2[rows_a], E3[rows_a] = reg_a.E2, reg_a.E3
-    E2[rows_b], E3[rows_b] = reg_b.E2, reg_b.E3
-    eq = np.zeros(n)
-    eq[rows_a], eq[rows_b] = reg_a.equation_residual, reg_b.equation_residual
-    na, nb = np.linalg.norm(B[:, rows_a]), np.linalg.norm(B[:, rows_b])
-    total = np.sqrt((reg_a.relative_residual * na) ** 2 + (reg_b.relative_residual * nb) ** 2)
-    total /= max(np.linalg.norm(B), np.finfo(float).tiny)
+    eq = np.full(n, np.nan)
+    fits = [(rows_a, reg_a)] + ([(rows_b, reg_b)] if reg_b is not None else [])
+    total = 0.0
+    for rows, reg in fits:
+        E2[rows], E3[rows], eq[rows] = reg.E2, reg.E3, reg.equation_residual
+        total += (reg.relative_residual * np.linalg.norm(B[:, rows])) ** 2
+    # the linear rows' residual is the whole of their nonlinear force
+    linear_rows = np.setdiff1d(np.arange(n), np.concatenate([np.asarray(r, int) for r, _ in fits]))
+    total += np.linalg.norm(B[:, linear_rows]) ** 2
+    total = np.sqrt(total) / max(np.linalg.norm(B), np.finfo(float).tiny)
+    regs = [reg for _, reg in fits]
     return RegressionResult(
         E2=E2, E3=E3, scale=reg_a.scale, relative_residual=float(total), equation_residual=eq,
-        condition_number=max(reg_a.condition_number, reg_b.condition_number),
-        effective_condition=max(reg_a.effective_condition, reg_b.effective_condition),
-        rank=min(reg_a.rank, reg_b.rank), n_samples=reg_a.n_samples,
-        n_unknowns=max(reg_a.n_unknowns, reg_b.n_unknowns), tikhonov=reg_a.tikhonov,
+        condition_number=max(r.condition_number for r in regs),
+        effective_condition=max(r.effective_condition for r in regs),
+        rank=min(r.rank for r in regs), n_samples=reg_a.n_samples,
+        n_unknowns=max(r.n_unknowns for r in regs), tikhonov=reg_a.tikhonov,
         singular_values=reg_a.singular_values,
     )
 

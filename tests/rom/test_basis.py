@@ -170,9 +170,9 @@ def test_static_correction_source_is_typed():
 
     with pytest.raises(TypeError, match="IdentificationSettings.static_correction_source must be one of"):
         IdentificationSettings(static_correction_source="tip")
-    assert IdentificationSettings().static_correction_source is StaticCorrectionSource.AERO
-    assert '"static_correction_source": "tip"' in IdentificationSettings(
-        static_correction_source=StaticCorrectionSource.TIP).to_json()
+    assert IdentificationSettings().static_correction_source is StaticCorrectionSource.TIP
+    assert '"static_correction_source": "aero"' in IdentificationSettings(
+        static_correction_source=StaticCorrectionSource.AERO).to_json()
 
 
 def test_decoupled_ritz_modes_are_modes_and_fix_the_static_twist():

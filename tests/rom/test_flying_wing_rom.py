@@ -21,20 +21,10 @@ from .strip_aero import HELD_OUT_LOADS, lift_with_tip_loads
 
 FRACTIONS = (0.1, 0.2, 0.3, 0.4)
 LOADS = HELD_OUT_LOADS
-# A concentrated tip torque twists the wing linearly along the span; four torsion modes carry
-# only ~95 % of that static twist (uniform bar: their tip participations sum to
-# 8/pi^2 (1 + 1/9 + 1/25 + 1/49) = 0.950), so the ROM's tip twist is 5-7 % off already in the
-# linear range.  Tip attachment modes
-# (IdentificationSettings.static_correction_source=TIP) remove the linear part but their
-# nonlinear couplings are not yet identified well enough (40 %: 7-12 % twist error).
-TIP_TORQUE_TRUNCATION = pytest.mark.xfail(
-    strict=True, reason="modal truncation of a concentrated tip torque: twist 5.6-7.0 % off to 30 %")
-
-
-def _case(name, frac):
-    if name == "uniform lift + tip force and tip torque" and frac <= 0.3:
-        return pytest.param(name, frac, marks=TIP_TORQUE_TRUNCATION)
-    return (name, frac)
+# "uniform lift + tip force and tip torque": a concentrated tip torque twists the wing linearly
+# along the span, and four torsion modes carry only ~95 % of that static twist (uniform bar:
+# 8/pi^2 (1 + 1/9 + 1/25 + 1/49) = 0.950); the ROM's tip-torque attachment mode
+# (IdentificationSettings.n_static_corrections) carries the rest.
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +43,7 @@ def comparisons(flying_wing, flying_wing_rom):
     return out
 
 
-@pytest.mark.parametrize("name, frac", [_case(n, f) for n in LOADS for f in FRACTIONS])
+@pytest.mark.parametrize("name, frac", [(n, f) for n in LOADS for f in FRACTIONS])
 def test_tip_deflection_twist_and_foreshortening_to_specification(comparisons, name, frac):
     c = comparisons[name, frac]
     assert c.tip_deflection_frac == pytest.approx(frac, rel=0.01)
