@@ -138,9 +138,10 @@ class IdentificationSettings:
                                  M-orthogonalised against the modes
                                  (:func:`simulator.rom.basis.static_correction_vectors`); they
                                  recover the residual flexibility the truncated modes miss.
-                                 Default 1: the tip-torque attachment mode.  Four torsion modes
-                                 carry only about 95 % of the static twist of a concentrated tip
-                                 torque (uniform bar: 8/pi^2 (1 + 1/9 + 1/25 + 1/49) = 0.950); with
+                                 Default 1: the tip-torque attachment mode.  The linear modes
+                                 carry only part of the static twist of a concentrated tip torque
+                                 (uniform bar, four torsion modes: 8/pi^2 (1 + 1/9 + 1/25 + 1/49)
+                                 = 0.950; the reference flying wing's eleven Ritz modes: 0.86); with
                                  the attachment mode the held-out "uniform lift + tip force and tip
                                  torque" case of benchmarks/rom_vs_fe.py goes from 5.6-7.0 % twist
                                  error to 0.0-1.3 % up to 30 % (training draws seed 0-3), and the

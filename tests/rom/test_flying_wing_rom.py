@@ -70,3 +70,40 @@ def test_tangent_frequencies_about_1g_and_2g_within_3_percent_of_fe_tangent_mode
     lift[0] = 0.0  # the root node is clamped
     fe, rom = compare_tangent_frequencies(wing, fixed, flying_wing_rom, lift)
     np.testing.assert_allclose(rom, fe, rtol=0.03)
+
+
+def test_tip_torque_attachment_mode_gives_the_fe_linear_tip_twist(flying_wing, flying_wing_rom):
+    """Concentrated tip torque, small-load limit.  Reference: the FE linear solution K u = f.
+
+    The tip-torque attachment mode (the static response to a unit tip torque, M-orthogonalised
+    against the linear modes) puts K^-1 f in the basis, so the ROM's Galerkin solution
+    E1 q = Phi^T f has the FE's tip twist to round-off.  Without it the linear modes carry only
+    part of the twist: for a uniform bar four torsion modes give 8/pi^2 (1 + 1/9 + 1/25 + 1/49)
+    = 0.950 of it; on this tapered wing, whose Ritz modes also mix flap and torsion, less (0.86
+    measured), so more than 3 % missing is asserted.  The attachment coordinate is residual
+    flexibility: no nonlinear terms."""
+    from simulator.rom.identify import tip_attachment_loads
+    from simulator.rom.response import tip_response, wing_axes
+    from simulator.structure.statics import StaticLoad, solve_linear_static
+
+    _, stick = flying_wing
+    wing = component_mesh(stick, Role.RIGHT_WING)
+    fixed = Constraints.clamped(wing, 0).fixed
+    axes = wing_axes(wing, fixed)
+    rom = flying_wing_rom
+    f = 1e-3 * tip_attachment_loads(wing, fixed)[:, 0]  # 1 mN m about the tip's span axis
+    fe = solve_linear_static(wing, fixed, StaticLoad(follower=f.reshape(-1, 6)))
+    twist_fe = tip_response(axes, fe.displacement, fe.rotation_vector).twist
+
+    def rom_twist(keep):
+        q = np.zeros(rom.n_modes)
+        q[keep] = np.linalg.solve(rom.E1[np.ix_(keep, keep)], (rom.basis.T @ f)[keep])
+        return tip_response(axes, rom.recover(q)[:, :3], rom.rotations(q)).twist
+
+    static = [i for i, lab in enumerate(rom.labels) if lab.startswith("static")]
+    assert len(static) == 1
+    everything = np.arange(rom.n_modes)
+    modes_only = np.array([i for i in everything if i not in static])
+    assert rom_twist(everything) == pytest.approx(twist_fe, rel=1e-6)
+    assert rom_twist(modes_only) / twist_fe < 0.97
+    assert not np.any(rom.E2[static]) and not np.any(rom.E3[static])
