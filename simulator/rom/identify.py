@@ -59,6 +59,7 @@ from simulator.structure.statics import (
 )
 
 from .basis import LinearModeSet, RomBasis, build_basis, node_frames, spanwise_fields_from_solutions
+from .energy import fit_energy_regression
 from .envelope import training_envelope
 from .io import model_hash
 from .model import ROM_VERSION, NonlinearROM, RomMetadata
@@ -223,6 +224,14 @@ class IdentificationSettings:
                                  u_t - Phi_t q = X2 m2(q) + X3 m3(q) on the same samples
     rotation_recovery          : "inextensible" (finite rotations from the bending slope, see
                                  model.py) or "linear" (R = exp(Phi_r q))
+    conservative               : identify a strain-energy polynomial (:mod:`simulator.rom.energy`,
+                                 E2, E3 its derivatives: symmetric tangent, no circulatory
+                                 structural force) on the same samples, instead of the
+                                 per-equation regression of Eq. 6.  The axial field is condensed
+                                 (U_c(q_b) = min over it, which the FE's relaxed states realise):
+                                 the basis has no spanwise modes (``n_spanwise``,
+                                 ``spanwise_coupling`` are not used) and the foreshortening is
+                                 recovered by the nonlinear expansion X2, X3 (``expansion`` on)
     seed                       : random seed of the weights (identification is deterministic)
     fe_tol                     : FE Newton tolerance
     """
@@ -259,6 +268,7 @@ class IdentificationSettings:
     sample_weighting: SampleWeighting = SampleWeighting.RELATIVE
     expansion: bool = False
     rotation_recovery: RotationRecovery = RotationRecovery.INEXTENSIBLE
+    conservative: bool = False
     seed: int = 0
     fe_tol: float = 1e-9
 
@@ -534,7 +544,8 @@ def fit_rom(
     if settings.n_static_corrections > 0 and data.static_loads is None:
         raise ValueError("n_static_corrections > 0 needs TrainingData.static_loads (identify_rom)")
     basis = build_basis(mesh, K, M, fixed, n_flap=settings.n_flap, n_chord=settings.n_chord,
-                        n_torsion=settings.n_torsion, n_spanwise=settings.n_spanwise,
+                        n_torsion=settings.n_torsion,
+                        n_spanwise=0 if settings.conservative else settings.n_spanwise,
                         spanwise_fields=fields, n_static=settings.n_static_corrections,
                         static_loads=data.static_loads, mode_set=settings.mode_set)
     Q = basis.project(U)
@@ -564,7 +575,13 @@ def fit_rom(
     linear_rows = static_idx if settings.static_coupling is Coupling.RESIDUAL else []
     bend_idx = [i for i, k in enumerate(basis.kinds) if k != "spanwise" and i not in linear_rows]
     mask = monomial_mask(basis.n, static_idx) if static_idx else None
-    if settings.spanwise_coupling is Coupling.SLAVED and span_idx:
+    if settings.conservative:
+        # condensed energy of the bending/torsion coordinates; static corrections (other than
+        # "full") are residual flexibility in it
+        reg = fit_energy_regression(Q, Fm, E1, span_idx, static_idx,
+                                    settings.sample_weighting is SampleWeighting.RELATIVE,
+                                    settings.tikhonov)
+    elif settings.spanwise_coupling is Coupling.SLAVED and span_idx:
         t = monomial_tables(basis.n)
         mask = monomial_mask(basis.n, span_idx + static_idx)
         is_span = np.isin(np.arange(basis.n), span_idx)
@@ -584,7 +601,7 @@ def fit_rom(
                                         include=mask, labels=basis.labels)
         reg = _merge_regressions(basis.n, B, fit_idx, reg_f, [], None)
     X2 = X3 = None
-    if settings.expansion:
+    if settings.expansion or settings.conservative:
         exp_fit = fit_nonlinear_stiffness(Q, U - Q @ basis.shapes.T, tikhonov=settings.tikhonov,
                                           include=mask)
         X2, X3 = exp_fit.E2, exp_fit.E3
@@ -598,6 +615,7 @@ def fit_rom(
         condition_number=reg.condition_number,
         version=ROM_VERSION,
         labels=basis.labels,
+        conservative=settings.conservative,
     )
     rom = NonlinearROM.build(basis.shapes, basis.projector, basis.mass, E1, reg.E2, reg.E3, fixed,
                              mesh.nodes, meta, X2, X3, _span_axis(mesh, settings),

@@ -3,7 +3,9 @@
 The file holds every array of the ROM, the metadata, a format version, the hash of the structural
 model the ROM was identified from (``model_hash``), the identification key of what it was
 identified from (``identification_key``: all model data, settings and code version the
-identification reads; empty when not given) and a content hash over all of these.
+identification reads; empty when not given) and a content hash over all of these.  The metadata
+says whether the ROM is conservative (format version 4; version-3 files, which predate the
+strain-energy ROM, are read as non-conservative).
 :func:`load_rom` refuses a file that is not a readable ROM (empty, truncated, not a zip
 archive), a different format version, a corrupted file (content hash), and -- when
 ``expected_model_hash`` or ``expected_key`` is given -- a ROM identified from something else.
@@ -31,7 +33,10 @@ from simulator.structure.mesh import BeamMesh
 
 from .model import ROM_VERSION, NonlinearROM, RomMetadata
 
-FORMAT_VERSION = 3
+FORMAT_VERSION = 4
+READABLE_VERSIONS = (3, 4)
+"""Version 4 adds the ``conservative`` flag to the metadata; a version-3 file (regression ROMs
+only) reads as non-conservative."""
 
 _ARRAYS = (
     "basis", "projector", "mass", "E1", "E2", "E3",
@@ -133,6 +138,7 @@ def _meta_json(meta: RomMetadata) -> str:
             "condition_number": meta.condition_number,
             "version": meta.version,
             "labels": list(meta.labels),
+            "conservative": bool(meta.conservative),
         },
         sort_keys=True,
     )
@@ -206,10 +212,10 @@ def _read_entries(path: Path) -> dict:
             if not hasattr(data, "files") or "format_version" not in data.files:
                 raise RomFormatError(f"{path}: not a flexwing ROM file (no format_version)")
             version = int(data["format_version"])
-            if version != FORMAT_VERSION:
+            if version not in READABLE_VERSIONS:
                 raise RomFormatError(
-                    f"{path}: ROM format version {version}, this code reads version "
-                    f"{FORMAT_VERSION}; re-identify the ROM"
+                    f"{path}: ROM format version {version}, this code reads versions "
+                    f"{', '.join(map(str, READABLE_VERSIONS))}; re-identify the ROM"
                 )
             names = (*_ARRAYS, *_OPTIONAL, "metadata", "content_hash", "model_hash", "identification_key")
             missing = [n for n in names if n not in data.files]
@@ -257,6 +263,7 @@ def load_rom(
         condition_number=float(meta["condition_number"]),
         version=meta["version"],
         labels=tuple(meta["labels"]),
+        conservative=bool(meta.get("conservative", False)),  # absent in version 3
     )
     for name in _OPTIONAL:
         if arrays[name].size == 0:

@@ -32,7 +32,7 @@ from typing import Callable
 import numpy as np
 
 from .envelope import EnvelopePolicy, check_envelope
-from .polynomial import ModalPolynomial, monomial_tables
+from .polynomial import ModalPolynomial, monomial_tables, monomials, unique_to_full
 from .rotations import (
     inextensible_rotation,
     rotation_matrix,
@@ -59,6 +59,10 @@ class RomMetadata:
     condition_number  : condition number of the scaled regression matrix
     version           : ROM_VERSION of the code that built it
     labels            : names of the basis vectors ("flap1", "torsion1", "span1", ...)
+    conservative      : E2, E3 are the derivatives of a strain-energy polynomial
+                        (:mod:`simulator.rom.energy`): symmetric tangent, path-independent work,
+                        :meth:`NonlinearROM.strain_energy` defined; False for the regression ROM
+                        of Eq. 6, whose fitted force is not a gradient
     """
 
     model_hash: str = ""
@@ -67,6 +71,7 @@ class RomMetadata:
     condition_number: float = float("nan")
     version: str = ROM_VERSION
     labels: tuple[str, ...] = ()
+    conservative: bool = False
 
     def settings_dict(self) -> dict:
         return json.loads(self.settings)
@@ -145,6 +150,12 @@ class NonlinearROM:
         if self.basis.shape[0] != 6 * self.node_coordinates.shape[0]:
             raise ValueError("basis rows must be 6 per node")
         object.__setattr__(self, "_poly", ModalPolynomial(self.E1, self.E2, self.E3))
+        if self.metadata.conservative:
+            asymmetry = potential_asymmetry(self.E1, self.E2, self.E3)
+            if asymmetry > 1e-9:
+                raise ValueError(
+                    "NonlinearROM: metadata says conservative, but E1, E2, E3 are not the "
+                    f"derivatives of a strain energy (relative asymmetry {asymmetry:.2e} > 1e-9)")
         n_dof = self.basis.shape[0]
         if self.expansion2 is None:
             object.__setattr__(self, "expansion2", np.zeros((n_dof, t.n_quad)))
@@ -205,7 +216,29 @@ class NonlinearROM:
     def polynomial(self) -> ModalPolynomial:
         return self._poly
 
+    @property
+    def is_conservative(self) -> bool:
+        """Whether the internal force is the gradient of :meth:`strain_energy` (checked on
+        construction: the full tensors of E2, E3 are symmetric in all their indices)."""
+        return bool(self.metadata.conservative)
+
     # ---- modal forces ------------------------------------------------------------------------
+    def strain_energy(self, q: np.ndarray) -> float:
+        """Modal strain energy U(q) [J] of a conservative ROM, U(0) = 0, with dU/dq = internal_force.
+
+        U = 1/2 q^T E1 q + 1/3 q^T E2 m2(q) + 1/4 q^T E3 m3(q): the cubic and quartic parts of
+        the energy are homogeneous, so q . grad U_d = d U_d (Euler), and the integral of the
+        force along the ray from 0 to q is U.  ValueError for a non-conservative ROM, whose
+        force has no potential (its work depends on the path)."""
+        if not self.is_conservative:
+            raise ValueError(
+                "strain_energy: this ROM is not conservative (its E2, E3 come from the regression "
+                "of Eq. 6 and are not the gradient of an energy); identify it with "
+                "IdentificationSettings(conservative=True)")
+        q = np.asarray(q, float).reshape(self.n_modes)
+        m2, m3 = monomials(q)
+        return float(0.5 * q @ self.E1 @ q + q @ (self.E2 @ m2) / 3.0 + q @ (self.E3 @ m3) / 4.0)
+
     def internal_force(self, q: np.ndarray) -> np.ndarray:
         """E1 q + E2 m2 + E3 m3, q (n,) -> (n,)."""
         return self._poly.force(q)
@@ -413,6 +446,20 @@ class NonlinearROM:
         lam = np.sort(lam.real)
         f = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
         return f if n is None else f[:n]
+
+
+def potential_asymmetry(E1: np.ndarray, E2: np.ndarray, E3: np.ndarray) -> float:
+    """How far the force E1 q + E2 m2 + E3 m3 is from the gradient of a potential: the largest
+    of |E1 - E1^T| / |E1|, and the same for the full tensors E2_ijl - E2_jil, E3_ijlp - E3_jilp
+    relative to their norms (all zero, to rounding, for a force derived from an energy)."""
+    E2f, E3f = unique_to_full(np.asarray(E2, float), np.asarray(E3, float))
+    out = 0.0
+    for full, swapped in ((np.asarray(E1, float), np.asarray(E1, float).T),
+                          (E2f, np.swapaxes(E2f, 0, 1)), (E3f, np.swapaxes(E3f, 0, 1))):
+        scale = float(np.linalg.norm(full))
+        if scale > 0:
+            out = max(out, float(np.linalg.norm(full - swapped)) / scale)
+    return out
 
 
 def _with_jacobian(load: LoadFunction) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:

@@ -1,0 +1,321 @@
+"""Strain-energy (conservative) identification of the modal nonlinear stiffness (seed paper Eq. 2).
+
+The internal force of the ROM is taken as the gradient of a modal strain-energy polynomial::
+
+    U(q) = 1/2 q^T E1 q + sum_m a_m mu_m(q),      mu_m : monomials of degree 3 and 4
+    F_i(q) = dU/dq_i = E1_ij q_j + E2_ijl q_j q_l + E3_ijlp q_j q_l q_p
+
+so E2 and E3 follow from the energy coefficients a by differentiation: the full tensors E2_ijl and
+E3_ijlp are symmetric in all their indices, the tangent d2U/dq2 is symmetric, and the work of the
+internal force around any closed loop of states is zero.  Energy monomials are stored like the
+force monomials of :mod:`simulator.rom.polynomial`: unique index tuples j <= l <= p (<= r),
+lexicographic, cubic then quartic.
+
+Identification (:func:`fit_strain_energy`): least squares of the gradient of U against the
+nonlinear part of the modal restoring force of the FE training states, B_k = F_k - E1 q_k (the
+same samples as the regression of Eq. 6, :func:`simulator.rom.identify.fit_rom`), in the energy
+norm: equation i is weighted by 1 / sqrt(E1_ii), so a residual counts as the displacement error
+it causes times the stiffness it acts on, and the stiff spanwise equations are neither drowned nor
+dominant by their units; each sample by 1 / sqrt(F_k^T E1^-1 F_k) (its own load's energy norm),
+so that moderate states count as much as the largest.  The unknowns are n_cubic + n_quartic of
+the coordinates that carry nonlinear terms instead of n (n_quad + n_cubic) for a general cubic.
+
+Which coordinates enter the energy (:func:`energy_monomial_mask`):
+
+* bending and torsion coordinates q_b (the linear modes): every cubic and quartic monomial;
+* spanwise (foreshortening) coordinates q_s: KEPT as coordinates, not condensed.  They enter the
+  energy through E1 (1/2 q_s^T E1_ss q_s and the E1_sb coupling) and through the cubic monomials
+  q_s q_j q_l (one spanwise, two bending coordinates) only -- the structure of a beam's membrane
+  energy EA/2 (u' + w'^2/2)^2 = EA/2 u'^2 + EA/2 u' w'^2 + EA/8 w'^4.  Their equations
+  E1_ss q_s + E1_sb q_b + C_s m2(q_b) = F_s make q_s follow the bending (on the FE's relaxed
+  manifold, the training states, q_s is the foreshortening) and stretch under spanwise load, and
+  the same coefficients C_s give the bending equations the tension stiffening 2 q_s C_s dm2/dq_b:
+  the spanwise equations, where they are well determined, fix the membrane coupling of the
+  bending equations, which a slaved regression leaves out of the bending equations altogether.
+* static-correction coordinates with residual coupling (residual flexibility): linear only, in
+  every equation including their own (no monomial contains them), as in the regression.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+
+from .polynomial import _cubic_lookup, _quad_lookup, monomial_tables, monomials
+from .regression import RegressionResult
+
+
+def n_quartic(n: int) -> int:
+    return n * (n + 1) * (n + 2) * (n + 3) // 24
+
+
+@lru_cache(maxsize=32)
+def quartic_table(n: int) -> np.ndarray:
+    """(n_quartic, 4) int: the unique quartic monomials q_j q_l q_p q_r, j <= l <= p <= r."""
+    rows = [(a, b, c, d) for a in range(n) for b in range(a, n) for c in range(b, n) for d in range(c, n)]
+    out = np.array(rows, dtype=int).reshape(-1, 4)
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=32)
+def gradient_map(n: int) -> scipy.sparse.csr_matrix:
+    """Sparse G (n (n_quad + n_cubic), n_cubic + n_quartic): energy coefficients -> force.
+
+    Row i (n_quad + n_cubic) + m is the coefficient of force monomial m (quadratic first, then
+    cubic, as [E2 E3] of :class:`~simulator.rom.polynomial.ModalPolynomial`) in equation i; the
+    energy columns are the cubic then the quartic monomials.  d(q^e)/dq_i = e_i q^(e - 1_i).
+    """
+    t = monomial_tables(n)
+    qlut, clut = _quad_lookup(n), _cubic_lookup(n)
+    width = t.n_quad + t.n_cubic
+    rows, cols, vals = [], [], []
+    for offset, table, lut, start in ((0, t.cubic, qlut, 0), (t.n_cubic, quartic_table(n), clut, t.n_quad)):
+        for e, mono in enumerate(table):
+            mono = [int(v) for v in mono]
+            for i in sorted(set(mono)):
+                rest = list(mono)
+                rest.remove(i)
+                rows.append(i * width + start + int(lut[tuple(rest)]))
+                cols.append(offset + e)
+                vals.append(float(mono.count(i)))
+    return scipy.sparse.csr_matrix((vals, (rows, cols)), shape=(n * width, t.n_cubic + n_quartic(n)))
+
+
+def force_coefficients(energy: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(E2 (n, n_quad), E3 (n, n_cubic)) of the energy coefficients a (n_cubic + n_quartic,)."""
+    t = monomial_tables(n)
+    flat = (gradient_map(n) @ np.asarray(energy, float)).reshape(n, t.n_quad + t.n_cubic)
+    return flat[:, : t.n_quad].copy(), flat[:, t.n_quad :].copy()
+
+
+def energy_monomials(q: np.ndarray) -> np.ndarray:
+    """Cubic then quartic monomials (..., n_cubic + n_quartic) of q (..., n)."""
+    q = np.asarray(q, float)
+    q4 = quartic_table(q.shape[-1])
+    _, m3 = monomials(q)
+    m4 = q[..., q4[:, 0]] * q[..., q4[:, 1]] * q[..., q4[:, 2]] * q[..., q4[:, 3]]
+    return np.concatenate([m3, m4], axis=-1)
+
+
+def energy_monomial_mask(n: int, spanwise: list[int] | np.ndarray = (),
+                         linear_only: list[int] | np.ndarray = ()) -> np.ndarray:
+    """(n_cubic + n_quartic,) bool: the energy monomials identified (module docstring).
+
+    spanwise    : coordinates that enter only cubic monomials with exactly one of them and two
+                  of the other (non-``linear_only``) coordinates
+    linear_only : coordinates in no nonlinear monomial (residual flexibility)
+    """
+    t = monomial_tables(n)
+    span = np.isin(np.arange(n), np.asarray(spanwise, int))
+    lin = np.isin(np.arange(n), np.asarray(linear_only, int))
+    cubic_span = span[t.cubic].sum(axis=1)
+    cubic = ~lin[t.cubic].any(axis=1) & (cubic_span <= 1)
+    q4 = quartic_table(n)
+    quartic = ~lin[q4].any(axis=1) & ~span[q4].any(axis=1)
+    return np.concatenate([cubic, quartic])
+
+
+@dataclass(frozen=True)
+class EnergyFit:
+    """Least-squares strain-energy polynomial.
+
+    energy             : (n_cubic + n_quartic,)  coefficients a of the cubic then quartic monomials
+    E2, E3             : (n, n_quad), (n, n_cubic)  the force coefficients dU/dq (Eq. 2)
+    relative_residual  : weighted ||G a - B|| / ||B|| over the fitted equations
+    equation_residual  : (n,) the same per equation (nan for equations not fitted)
+    condition_number   : sqrt of the condition number of the scaled normal matrix (that of the
+                         scaled design matrix) over the identified monomials
+    n_unknowns         : identified energy monomials
+    n_samples          : samples (states)
+    """
+
+    energy: np.ndarray
+    E2: np.ndarray
+    E3: np.ndarray
+    relative_residual: float
+    equation_residual: np.ndarray
+    condition_number: float
+    n_unknowns: int
+    n_samples: int
+
+
+def fit_strain_energy(
+    q: np.ndarray,
+    residual_force: np.ndarray,
+    stiffness: np.ndarray,
+    *,
+    include: np.ndarray | None = None,
+    equations: np.ndarray | list[int] | None = None,
+    sample_weights: np.ndarray | None = None,
+    equation_weights: np.ndarray | None = None,
+    tikhonov: float = 1e-7,
+) -> EnergyFit:
+    """Energy coefficients whose gradient best matches the samples' nonlinear modal force.
+
+    q              : (k, n)   modal coordinates of the samples
+    residual_force : (k, n)   F_k - E1 q_k (generalised forces)
+    stiffness      : (n, n)   E1; equation i is weighted by 1 / sqrt(E1_ii) (energy norm)
+    include        : (n_cubic + n_quartic,) bool energy monomials identified (default all)
+    equations      : equations fitted (default all); the others still get the gradient terms of
+                     the identified monomials, so ``include`` must leave their coordinates out
+                     if their equations are to stay linear
+    sample_weights : (k,) optional extra weight of each sample
+    equation_weights : (n,) weight of each equation (default 1 / sqrt(E1_ii))
+    tikhonov       : ridge parameter relative to the largest singular value of the scaled
+                     design matrix (coordinates scaled by their largest sample amplitude)
+    """
+    Q = np.atleast_2d(np.asarray(q, float))
+    B = np.atleast_2d(np.asarray(residual_force, float))
+    k, n = Q.shape
+    t = monomial_tables(n)
+    n_e = t.n_cubic + n_quartic(n)
+    include = np.ones(n_e, bool) if include is None else np.asarray(include, bool)
+    eqs = np.arange(n) if equations is None else np.asarray(equations, int)
+    scale = np.max(np.abs(Q), axis=0)
+    scale[~(scale > 0)] = 1.0
+    X = Q / scale  # O(1) coordinates; U(q) = U~(x) with a_m = a~_m / prod(scale of monomial m)
+    m2, m3 = monomials(X)
+    Z = np.hstack([m2, m3])  # (k, n_quad + n_cubic) force monomials of x
+    G = gradient_map(n)[:, include].tocsc()
+    width = t.n_quad + t.n_cubic
+    w_eq = (1.0 / np.sqrt(np.abs(np.diag(stiffness))) if equation_weights is None
+            else np.asarray(equation_weights, float))
+    w_s = np.ones(k) if sample_weights is None else np.asarray(sample_weights, float)
+
+    def block(i):  # weighted design rows and right-hand side of equation i
+        Gi = G[i * width : (i + 1) * width]  # (width, n_inc); dU/dq_i = (1 / s_i) dU~/dx_i
+        return (np.asarray((Gi.T @ Z.T).T) * (w_eq[i] / scale[i] * w_s)[:, None],
+                B[:, i] * w_eq[i] * w_s)
+
+    N = np.zeros((G.shape[1], G.shape[1]))
+    rhs = np.zeros(G.shape[1])
+    for i in eqs:  # normal equations accumulated per equation (the stacked matrix is large)
+        Ai, bi = block(i)
+        N += Ai.T @ Ai
+        rhs += Ai.T @ bi
+    evals = np.linalg.eigvalsh(N)
+    smax2 = max(float(evals[-1]), np.finfo(float).tiny)
+    x = scipy.linalg.solve(N + (tikhonov**2) * smax2 * np.eye(N.shape[0]), rhs, assume_a="pos")
+    per_eq = np.full(n, np.nan)
+    total_r = total_b = 0.0
+    for i in eqs:
+        Ai, bi = block(i)
+        r2, b2 = float(np.sum((Ai @ x - bi) ** 2)), float(np.sum(bi**2))
+        total_r, total_b = total_r + r2, total_b + b2
+        per_eq[i] = np.sqrt(r2 / b2) if b2 > 0 else np.nan
+    energy = np.zeros(n_e)
+    energy[include] = x / energy_monomials(scale[None, :])[0][include]
+    E2, E3 = force_coefficients(energy, n)
+    smin2 = float(evals[0])
+    return EnergyFit(
+        energy=energy, E2=E2, E3=E3,
+        relative_residual=float(np.sqrt(total_r / max(total_b, np.finfo(float).tiny))),
+        equation_residual=per_eq,
+        condition_number=float(np.sqrt(smax2 / smin2)) if smin2 > 0 else float("inf"),
+        n_unknowns=int(np.count_nonzero(include)), n_samples=k,
+    )
+
+
+def strain_energy_value(E1: np.ndarray, energy: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """U(q) = 1/2 q^T E1 q + a . mu(q) for q (n,) or (k, n) (the direct evaluation of the energy
+    polynomial, independent of :meth:`simulator.rom.model.NonlinearROM.strain_energy`)."""
+    q = np.asarray(q, float)
+    return 0.5 * np.einsum("...i,ij,...j->...", q, E1, q) + energy_monomials(q) @ np.asarray(energy, float)
+
+
+def spanwise_penalty_energy(E1: np.ndarray, H: np.ndarray, bend: np.ndarray, span: np.ndarray) -> np.ndarray:
+    """Energy coefficients (n_cubic + n_quartic,) of the spanwise coordinates measured from the
+    foreshortening h(q_b) = H m2(q_b) (H : (n_s, n_quad(n_b)) over the quadratic monomials of the
+    coordinates ``bend``)::
+
+        1/2 q~^T E1 q~ - 1/2 q^T E1 q,   q~ = q with q_s replaced by q_s - h(q_b)
+        = -q^T E1[:, s] h + 1/2 h^T E1_ss h
+
+    (cubic monomials q_r q_j q_l, quartic q_j q_l q_p q_r; the quadratic part is E1's)."""
+    E1 = np.asarray(E1, float)
+    n = E1.shape[0]
+    bend, span = np.asarray(bend, int), np.asarray(span, int)
+    tb, tn = monomial_tables(bend.size), monomial_tables(n)
+    out = np.zeros(tn.n_cubic + n_quartic(n))
+    clut = _cubic_lookup(n)
+    C = E1[:, span] @ H  # (n, n_quad_b): -q_r C[r, m] m2_m
+    jb, lb = bend[tb.quad[:, 0]], bend[tb.quad[:, 1]]
+    for r in range(n):
+        np.add.at(out, clut[r, jb, lb], -C[r])
+    G = H.T @ E1[np.ix_(span, span)] @ H  # 1/2 m2^T G m2
+    q4 = {tuple(int(v) for v in row): m for m, row in enumerate(quartic_table(n))}
+    for m1 in range(tb.n_quad):
+        for m2 in range(tb.n_quad):
+            key = tuple(sorted((int(jb[m1]), int(lb[m1]), int(jb[m2]), int(lb[m2]))))
+            out[tn.n_cubic + q4[key]] += 0.5 * G[m1, m2]
+    return out
+
+
+def fit_energy_regression(q: np.ndarray, modal_force: np.ndarray, stiffness: np.ndarray,
+                          spanwise: list[int], linear_only: list[int], relative: bool,
+                          tikhonov: float) -> RegressionResult:
+    """The conservative identification of :func:`simulator.rom.identify.fit_rom`, reported as a
+    RegressionResult (E2, E3, residual of the bending/torsion fit, its condition number).
+
+    q : (k, n) projected FE states;  modal_force : (k, n) their modal loads F_k;  stiffness : E1.
+
+    The energy is U = 1/2 q~^T E1 q~ + U_b(q_b), q~ = q with the spanwise coordinates measured
+    from the foreshortening, q_s - h(q_b), h = H m2(q_b) quadratic in the bending/torsion
+    coordinates q_b (:func:`spanwise_penalty_energy`), and U_b cubic + quartic in q_b:
+
+    1. H: the spanwise equations E1_s. q~ = F_s solved for h on the samples (least squares,
+       each sample relative to its own foreshortening, so moderate states count as much as the
+       largest): the spanwise coordinates follow the bending as the FE's relaxed states do, and
+       their stiffness E1_ss acts on the departure from it -- no near-cancellation of the large
+       terms E1_ss q_s and the membrane coupling is left to the fit;
+    2. U_b: :func:`fit_strain_energy` on the bending/torsion equations, after the gradient of
+       the first term at the samples is taken off their modal load.
+    Coordinates in ``linear_only`` carry no nonlinear term of U_b; their equations keep only what
+    the foreshortening term gives them through E1 (zero when they are K-orthogonal to the
+    spanwise vectors).
+
+    relative : weight each sample of 2 by 1 / (energy norm of its modal load over the bending and
+               torsion equations), sqrt(sum_i F_i^2 / E1_ii)
+    """
+    Q = np.asarray(q, float)
+    F = np.asarray(modal_force, float)
+    E1 = np.asarray(stiffness, float)
+    n = Q.shape[1]
+    span = np.asarray(spanwise, int)
+    bend = np.array([i for i in range(n) if i not in set(linear_only) and i not in set(spanwise)], int)
+    m2b, _ = monomials(Q[:, bend])
+    if span.size:
+        # E1_s. q~ = F_s  <=>  E1_ss h = E1_s. q - F_s
+        target = np.linalg.solve(E1[np.ix_(span, span)], (Q @ E1[span].T - F[:, span]).T).T
+        w = 1.0 / np.maximum(np.linalg.norm(target, axis=1), 1e-300)
+        H = np.linalg.lstsq(m2b * w[:, None], target * w[:, None], rcond=None)[0].T
+        span_resid = np.linalg.norm((m2b @ H.T - target) * w[:, None], axis=0) / np.linalg.norm(target * w[:, None], axis=0)
+    else:
+        H = np.zeros((0, bend.size * (bend.size + 1) // 2))
+        span_resid = np.zeros(0)
+    penalty = spanwise_penalty_energy(E1, H, bend, span)
+    E2p, E3p = force_coefficients(penalty, n)
+    B = F - Q @ E1.T - (m2_all := monomials(Q))[0] @ E2p.T - m2_all[1] @ E3p.T
+    weights = None
+    if relative:
+        norm = np.sqrt(np.sum(F[:, bend] ** 2 / np.abs(np.diag(E1))[bend], axis=1))
+        weights = 1.0 / np.maximum(norm, 1e-12 * max(float(norm.max()), 1e-300))
+    others = [i for i in range(n) if i not in set(bend)]
+    fit = fit_strain_energy(Q, B, E1, include=energy_monomial_mask(n, [], others), equations=bend,
+                            sample_weights=weights, tikhonov=tikhonov)
+    E2, E3 = force_coefficients(fit.energy + penalty, n)
+    eq_res = fit.equation_residual.copy()
+    eq_res[span] = span_resid
+    scale = np.max(np.abs(Q), axis=0)
+    return RegressionResult(
+        E2=E2, E3=E3, scale=np.where(scale > 0, scale, 1.0),
+        relative_residual=fit.relative_residual, equation_residual=eq_res,
+        condition_number=fit.condition_number, effective_condition=fit.condition_number,
+        rank=fit.n_unknowns, n_samples=fit.n_samples, n_unknowns=fit.n_unknowns,
+        tikhonov=float(tikhonov), singular_values=np.zeros(0),
+    )
