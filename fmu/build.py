@@ -1,7 +1,8 @@
 """Build of FlexWing.fmu: the time-domain tables of the requested cases at the requested speeds
 and altitudes (:mod:`simulator.timesim.assemble`), the ``simulator`` package and the slave
-(:mod:`fmu.flexwing_fmu_slave`) packed by pythonfmu, then the model description completed
-(:mod:`fmu.model_description`) and ``documentation/externalDependencies.txt`` written."""
+(:mod:`fmu.flexwing_fmu_slave`, run through the script :mod:`fmu.flexwing_fmu_entry`) packed
+by pythonfmu, then the model description completed (:mod:`fmu.model_description`) and
+``documentation/externalDependencies.txt`` written."""
 
 from __future__ import annotations
 
@@ -27,6 +28,7 @@ from .model_description import complete_model_description, rewrite_fmu_entry
 __all__ = ["FmuSettings", "build_fmu", "EXTERNAL_DEPENDENCIES"]
 
 _SLAVE = Path(__file__).with_name("flexwing_fmu_slave.py")
+_ENTRY = Path(__file__).with_name("flexwing_fmu_entry.py")     # pythonfmu's script: imports the slave
 _CASE_KEYS = {Case.LINEAR_INTEGRATED: "linear_integrated", Case.LINEAR_ELASTIC: "linear_elastic",
               Case.NONLINEAR_INTEGRATED: "nonlinear_integrated", Case.NONLINEAR_ELASTIC: "nonlinear_elastic"}
 _VARIABLE_UNITS = {"airspeed": "m/s", "trim_altitude": "m", "initial_pitch_rate": "rad/s", "initial_q1_rate": "1/s",
@@ -106,13 +108,16 @@ def _outputs(tables: dict) -> dict:
                              for n, d in zip(m.output_names, m.output_descriptions)]}
 
 
-def build_fmu(settings: FmuSettings, out_dir: str | Path) -> Path:
-    """Build ``out_dir/FlexWing.fmu`` (module docstring); returns its path."""
+def build_fmu(settings: FmuSettings, out_dir: str | Path, trim_model=None) -> Path:
+    """Build ``out_dir/FlexWing.fmu`` (module docstring); returns its path.  ``trim_model``:
+    the :class:`~simulator.flight.trim.TrimModel` to tabulate (None: the one of
+    ``settings.model`` with the stability study's defaults; a nonlinear case needs its wing ROM
+    identified)."""
     from pythonfmu.builder import FmuBuilder
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    tm = _trim_model(settings)
+    tm = _trim_model(settings) if trim_model is None else trim_model
     tables = {(c, i): time_model_tables(tm, c, settings.speeds, float(h), settings.time_model)
               for c in settings.cases for i, h in enumerate(settings.altitudes)}
     outputs = _outputs(tables)
@@ -137,11 +142,14 @@ def build_fmu(settings: FmuSettings, out_dir: str | Path) -> Path:
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "externalDependencies.txt").write_text(EXTERNAL_DEPENDENCIES)
-        script = tmp / _SLAVE.name
-        shutil.copy2(_SLAVE, script)
+        shutil.copy2(_SLAVE, tmp / _SLAVE.name)
+        files.append(tmp / _SLAVE.name)
+        script = tmp / _ENTRY.name
+        shutil.copy2(_ENTRY, script)
         fmu_path = out_dir / "FlexWing.fmu"
         part = out_dir / "FlexWing.part.fmu"          # renamed over the FMU when complete
-        sys.modules.pop(script.stem, None)
+        for name in (script.stem, _SLAVE.stem):       # the builder imports them from tmp
+            sys.modules.pop(name, None)
         try:
             FmuBuilder.build_FMU(script, dest=part, project_files=files, documentation_folder=docs,
                                  canGetAndSetFMUstate=True)

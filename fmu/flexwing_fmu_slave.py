@@ -3,11 +3,25 @@
 
 Resources (next to this file in the FMU): ``flexwing_fmu.json`` (the build settings, the cases
 and their table files, the number of elastic outputs), ``tables_<case>.npz``
-(:mod:`simulator.timesim.tables_io`) and the ``simulator`` package.  The parameters are
-checked when the initialisation ends; a bad one is logged (status error) by name with its
-allowed range and the call fails (pythonfmu 0.7 turns the exception into fmi2Fatal; the host
-goes on, and other instances are unaffected).  Inputs are perturbations from the trim, held over each
-communication step (zero-order hold), the outputs are the trim values plus the perturbation.
+(:mod:`simulator.timesim.tables_io`) and the ``simulator`` package.  Inputs are perturbations
+from the trim, held over each communication step (zero-order hold), the outputs are the trim
+values plus the perturbation.
+
+Failures.  No Python exception leaves an FMI call: pythonfmu 0.7's binary turns one into
+fmi2Fatal and releases the instance's Python objects then, so that fmi2FreeInstance releases
+them a second time (the host crashes after a few such instances); it ignores what
+exit_initialization_mode returns, so a Python slave cannot make fmi2ExitInitializationMode
+return fmi2Error.  The parameters are checked when the initialisation ends; a bad one (or a
+model that cannot be built) is logged with status fmi2Error, naming the parameter and its
+allowed range, and the instance is marked failed: every fmi2DoStep then logs the message again
+and returns fmi2Discard (fmi2GetBooleanStatus(fmi2Terminated) true), the outputs are NaN, and
+the host can terminate and free the instance; other instances are unaffected.  A step that
+fails fails so too.
+
+Memory.  The binary runs this file's code again at every instantiation and puts the resources
+path on ``sys.path`` each time: the FMU's script (``flexwing_fmu_entry.py``) only imports this
+module, so no new class is made per instance, and each instance removes the copies of its
+resources path beyond the first.
 """
 
 import json
@@ -50,6 +64,10 @@ class FlexWing(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        if self.resources:                 # pythonfmu's binary inserted it again: keep one
+            while sys.path.count(self.resources) > 1:
+                sys.path.remove(self.resources)
+        self._failure = None
         here = Path(self.resources) if self.resources else _HERE
         self._config = json.loads((here / "flexwing_fmu.json").read_text())
         self._here = here
@@ -104,8 +122,9 @@ class FlexWing(Fmi2Slave):
         alts = cfg["altitudes"]
         match = [a for a in alts if abs(a - self.trim_altitude) <= 1e-6 * max(1.0, abs(a))]
         if not match:
-            self._fail(f"FlexWing: parameter trim_altitude = {self.trim_altitude!r} m: the FMU holds trims at "
-                       f"altitudes {alts} m only")
+            self._fail(f"FlexWing: parameter trim_altitude = {self.trim_altitude!r} m must be one of the tabulated "
+                       f"altitudes {alts} m (the trims are not interpolated between altitudes: build the FMU "
+                       f"with the altitude wanted)")
         return load_tables(self._here / cfg["tables"][case][str(alts.index(match[0]))])[0]
 
     def _build(self):
@@ -144,23 +163,41 @@ class FlexWing(Fmi2Slave):
     def setup_experiment(self, start_time, stop_time, tolerance):
         self._start = float(start_time)
 
+    def _failed(self, message: str) -> bool:
+        """Mark the instance failed (module docstring): log ``message``, outputs NaN; False."""
+        self._failure = message
+        self._sim = None
+        self._y = [math.nan] * len(self._names)
+        self.log(message, Fmi2Status.error)
+        return False
+
     def exit_initialization_mode(self):
         from simulator.timesim.simulation import Simulation
 
         try:
             model, x0 = self._build()
+            self._sim = Simulation(model, start_time=getattr(self, "_start", 0.0), x0=x0)
+            self._sim.set_inputs(self.elevon, self.thrust, self.gust_velocity)
+            self._update_outputs()
         except _BadParameter as exc:
-            self.log(str(exc), Fmi2Status.error)
-            raise
-        self._sim = Simulation(model, start_time=getattr(self, "_start", 0.0), x0=x0)
-        self._sim.set_inputs(self.elevon, self.thrust, self.gust_velocity)
-        self._update_outputs()
+            self._failed(str(exc))
+        except Exception as exc:           # noqa: BLE001 -- nothing may reach pythonfmu's binary
+            self._failed(f"FlexWing: the model could not be built: {type(exc).__name__}: {exc}")
 
     def do_step(self, current_time, step_size):
+        if self._failure is not None:
+            self.log(f"{self._failure} (the initialisation failed: the instance does not step)", Fmi2Status.error)
+            return False
         sim = self._sim
         if sim is None:
             self.log("FlexWing: doStep before a successful initialisation", Fmi2Status.error)
             return False
+        try:
+            return self._step(sim, current_time, step_size)
+        except Exception as exc:           # noqa: BLE001 -- nothing may reach pythonfmu's binary
+            return self._failed(f"FlexWing: doStep at t = {current_time!r} s failed: {type(exc).__name__}: {exc}")
+
+    def _step(self, sim, current_time, step_size):
         if abs(current_time - sim.time) > 1e-9 * max(1.0, abs(current_time)):
             self.log(f"FlexWing: doStep at t = {current_time!r} s, the model is at {sim.time!r} s",
                      Fmi2Status.error)
@@ -183,6 +220,7 @@ class FlexWing(Fmi2Slave):
         state = super()._get_fmu_state()
         state["_outputs"] = list(self._y)
         state["_simulation"] = None if self._sim is None else self._sim.snapshot()
+        state["_failure"] = self._failure
         return state
 
     def _set_fmu_state(self, state):
@@ -191,5 +229,5 @@ class FlexWing(Fmi2Slave):
         snap = state.pop("_simulation")
         super()._set_fmu_state(state)
         self._y = list(outputs)
-        if snap is not None:
+        if snap is not None and self._sim is not None:
             self._sim.restore(snap)

@@ -1,18 +1,33 @@
 """Driving FlexWing.fmu step by step through fmpy's FMI 2.0 co-simulation interface."""
 
 import numpy as np
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+
+
+def recording_callbacks(record):
+    """FMI callbacks whose logger calls ``record(status, message)`` (the message unformatted)."""
+    def log(env, instance, status, category, message):
+        record(int(status), message.decode("utf-8", "replace") if message else "")
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    return callbacks
 
 
 class Instance:
-    """One instance: parameters set in initialisation mode, outputs read after each step."""
+    """One instance: parameters set in initialisation mode, outputs read after each step;
+    ``logger(status, message)`` receives the FMU's log messages (None: fmpy prints them)."""
 
     def __init__(self, description, unzipped, name="flexwing", parameters=None, logger=None):
         self.vr = {v.name: v.valueReference for v in description.modelVariables}
         self.outputs = [v.name for v in description.modelVariables if v.causality == "output"]
         self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
                              modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(loggingOn=True, callbacks=None)
+        self.callbacks = None if logger is None else recording_callbacks(logger)   # kept alive with the instance
+        self.fmu.instantiate(loggingOn=True, callbacks=self.callbacks)
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
         for key, value in (parameters or {}).items():

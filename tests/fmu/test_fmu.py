@@ -144,20 +144,60 @@ def test_two_instances_run_independently(fmu_description, fmu_unzipped):
 
 
 @pytest.mark.parametrize("name, value, says", [("airspeed", 50.0, "airspeed = 50.0 m/s outside"),
-                                                ("trim_altitude", 1000.0, "trim_altitude = 1000.0 m"),
+                                                ("trim_altitude", 1000.0, "trim_altitude = 1000.0 m must be one of"),
                                                 ("airspeed", float("nan"), "airspeed = nan"),
                                                 ("nonlinear", True, "nonlinear_integrated not built")])
-def test_a_bad_parameter_fails_the_initialisation_with_its_name_logged(fmu_description, fmu_unzipped,
-                                                                       capsys, name, value, says):
+def test_a_bad_parameter_is_an_error_logged_by_name_and_the_instance_can_be_freed(fmu_description, fmu_unzipped,
+                                                                                 name, value, says):
+    """pythonfmu 0.7 cannot return fmi2Error from a Python slave (fmu/flexwing_fmu_slave.py):
+    the initialisation logs the message with status fmi2Error, every step is refused with
+    fmi2Discard and the terminated flag, the outputs are NaN; the instance is freed and the
+    host goes on."""
     from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import fmi2Discard, fmi2Error, fmi2Terminated
 
+    log = []
+    bad = Instance(fmu_description, fmu_unzipped, "bad", {**PARAMS, name: value}, logger=lambda *m: log.append(m))
+    assert [s for s, m in log if says in m] == [fmi2Error], log
     with pytest.raises(FMICallException) as err:
-        Instance(fmu_description, fmu_unzipped, "bad", {**PARAMS, name: value})
-    assert err.value.status in (3, 4)             # fmi2Error, or fmi2Fatal from pythonfmu 0.7
-    assert says in capsys.readouterr().out
+        bad.step(0.01)
+    assert err.value.status == fmi2Discard and bad.fmu.getBooleanStatus(fmi2Terminated)
+    assert log[-1][0] == fmi2Error and says in log[-1][1]
+    assert np.all(np.isnan(bad.read()))
+    bad.free()
     good = Instance(fmu_description, fmu_unzipped, "good", PARAMS)   # the host goes on
     assert np.all(np.isfinite(good.step(0.01)))
     good.free()
+
+
+_FAILED_CYCLES = """
+import sys
+sys.path.insert(0, TESTS)
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+from fmu_instance import Instance
+md = read_model_description(UNZIPPED)
+for k in range(30):
+    inst = Instance(md, UNZIPPED, f"bad{k}", {"airspeed": 50.0}, logger=lambda *m: None)
+    try:
+        inst.step(0.01)
+    except FMICallException as exc:
+        assert exc.status == 2
+    inst.free()
+print("ok")
+"""
+
+
+def test_failed_instances_freed_one_after_another_do_not_crash_the_host(fmu_unzipped):
+    """30 instances with a bad parameter, each freed, in a fresh process: it ends normally
+    (with pythonfmu's fmi2Fatal path the third such free crashed the process)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = f"TESTS = {str(Path(__file__).parent)!r}\nUNZIPPED = {str(fmu_unzipped)!r}\n" + _FAILED_CYCLES
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and out.stdout.strip().endswith("ok"), (out.returncode, out.stderr[-2000:])
 
 
 def test_elastic_case_without_rigid_body(flexwing_fmu):
