@@ -169,7 +169,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from simulator.run import report, run
 
-    summary = run(args.model, args.out)
+    summary = run(args.scenario, args.out, quiet=args.quiet)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -366,10 +366,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     run = sub.add_parser(
         "run",
-        help="main job: mass, modes, wing ROM (identified or reused), 1 g statics FE vs ROM vs linear",
+        help="main job: mass, modes, wing ROM, 1 g statics; the stability study and its plots; "
+             "time-domain runs below and above the flutter onset, recorded to MCAP and rrd",
     )
-    _add_model_argument(run)
-    run.add_argument("--out", default="out", help="output folder (default ./out); the ROM is cached there")
+    run.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
+                     help="scenario file (TOML, see scenarios/) or aircraft model file (a TOML with "
+                          "[components]); the built-in flying wing's body-freedom-flutter study when omitted")
+    run.add_argument("--out", default="out",
+                     help="output folder (default ./out): summary.json, plots, recordings; the ROM is cached there")
+    run.add_argument("--json", action="store_true", help="print the summary as JSON")
+    run.add_argument("--quiet", action="store_true", help="no progress bars (none either when stderr is not a terminal)")
     run.set_defaults(func=cmd_run)
 
     stab = sub.add_parser(

@@ -14,14 +14,18 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from simulator.aero.aircraft_planforms import LatticeDensity
 from simulator.aero.air_loads import lift_distribution, wing_test_load
 from simulator.failures import OutputError, one_line, stage
 from simulator.model.aircraft import AircraftModel, Role
 from simulator.model.toml_io import ModelError, load_model
+from simulator.progress import Progress
+from simulator.recording.static_chain import aircraft_geometry
 from simulator.rom.basis import build_basis
 from simulator.rom.identify import IdentificationSettings, identify_rom
 from simulator.rom.io import (
@@ -35,6 +39,9 @@ from simulator.rom.io import (
 )
 from simulator.rom.model import NonlinearROM
 from simulator.rom.response import tip_response, wing_axes
+from simulator.scenario import PreloadScenario, ScenarioError, is_model_file, load_scenario
+from simulator.scenario.time_io import TimeRuns
+from simulator.stability.study import StudySettings
 from simulator.structure.assembly import Constraints, mass_matrix, stiffness_matrix
 from simulator.structure.inertia import mass_properties
 from simulator.structure.modal import modal_analysis
@@ -43,6 +50,7 @@ from simulator.structure.stick_model import StickModel, build_stick_model, compo
 from simulator.structure.vibration import aircraft_frequencies, free_free_modes
 from simulator.substructure.aircraft import assemble_aircraft
 from simulator.substructure.nonlinear_static import solve_aircraft_static
+from simulator.time_runs import plan_runs, record_run, sweep_root_locus
 
 G = 9.80665
 ROM_FILE = "right_wing_rom.npz"
@@ -53,6 +61,8 @@ MIN_TEST_LIFT_COEFFICIENT = 0.05
 # of a stiff model shows there first (the reference wing with EA at the 1e12 N ceiling: 0.3 %,
 # elastic frequencies unchanged to 1e-7; a 100 m wing of the same sections: 0.14 %)
 RIGID_BODY_TOLERANCE = 0.05
+# the lattice the recordings draw (not the aerodynamics'): 4 boxes per metre, 3 chordwise
+DRAWING_LATTICE = LatticeDensity(4.0, 3)
 
 
 def _stderr_notice(message: str) -> None:
@@ -197,35 +207,84 @@ def _one_g(model: AircraftModel, stick: StickModel, rom: NonlinearROM, weight: f
     return out
 
 
+@dataclass(frozen=True)
+class Job:
+    """What ``flexwing run`` does: its name, the model (and its file, None for the built-in
+    flying wing), the study settings (StudySettings, a PreloadScenario, or None for a
+    cantilever's static chain alone), whether the stability sweep (or preload study) runs, and
+    the time-domain runs (None for none)."""
+
+    name: str
+    model: AircraftModel
+    model_path: str | None
+    settings: StudySettings | PreloadScenario | None
+    sweep: bool
+    time: TimeRuns | None
+
+
+def job_of(path: str | None) -> Job:
+    """The job of the positional argument: None, the built-in flying wing's body-freedom-flutter
+    study (the stability sweep's four cases and the default time runs); a model file (a TOML
+    with ``[components]``), that study on it (none for a cantilever); or a scenario file.  A
+    path that is no readable file is reported as a model file."""
+    if path is not None and Path(path).is_file() and not is_model_file(path):
+        sc = load_scenario(path)
+        model_path = None if sc.model is None else str(sc.model)
+        model = load_model(model_path)
+        if sc.time is not None and model.is_cantilever:
+            raise ScenarioError(f"{sc.source}: time: the time-domain runs need a free aircraft; "
+                                f"{model.source} is a wing clamped at its root")
+        return Job(sc.name, model, model_path, sc.settings, sc.sweep, sc.time)
+    model = load_model(path)
+    if model.is_cantilever:
+        return Job("static_chain", model, path, None, False, None)
+    return Job("bff_study", model, path, StudySettings(), True, TimeRuns())
+
+
 def run(
-    model_path: str | None = None,
+    scenario_path: str | None = None,
     out_dir: str | Path = "out",
     notice: Callable[[str], None] = _stderr_notice,
+    quiet: bool = False,
 ) -> dict:
-    """Run every stage on the model (built-in flying wing when None); write ``summary.json``.
+    """Run the job of ``scenario_path`` (:func:`job_of`); write ``summary.json`` last.
 
-    Bad input (the model, the output folder) is refused before any computation (ModelError,
-    OutputError); a stage that fails raises StageError naming it. A failed or interrupted run
-    removes the output folders it created while they are empty; files are written atomically.
+    Bad input (the scenario, the model, the output folder) is refused before any computation
+    (ModelError, ScenarioError, OutputError); a stage that fails raises StageError naming it. A
+    failed or interrupted run removes the output folders it created while they are empty; the
+    ROM cache, the plots and the summary are written atomically, and each recording is
+    finalised (an interrupted one holds the frames up to the interruption).
     """
-    model = load_model(model_path)
+    job = job_of(scenario_path)
     if not str(out_dir).strip():
         raise OutputError("--out: the output folder must be named, got an empty string")
     out = Path(out_dir)
-    check_chain(model)
+    check_chain(job.model)
     created = prepare_output(out)
+    progress = Progress(_stage_count(job), quiet)
     try:
-        summary = _stages(model, out, notice)
+        t0 = time.perf_counter()
+        summary, rom = _stages(job.model, out, notice, progress)
+        summary["job"] = job.name
+        summary.update(_study(job, out, rom, progress))
+        summary["elapsed_s"] = time.perf_counter() - t0
         text = json.dumps(summary, indent=2).encode()
         atomic_write(out / "summary.json", lambda f: f.write(text))
     except BaseException:
         remove_empty(created)
         raise
+    finally:
+        progress.close()
     return summary
 
 
-def _stages(model: AircraftModel, out: Path, notice: Callable[[str], None]) -> dict:
-    with stage("mass properties"):
+def _stage_count(job: Job) -> int:
+    return (3 if job.model.is_cantilever else 5) + 2 * job.sweep + (job.time is not None)
+
+
+def _stages(model: AircraftModel, out: Path, notice: Callable[[str], None],
+            progress: Progress) -> tuple[dict, NonlinearROM]:
+    with stage("mass properties"), progress.stage("mass properties"):
         stick = build_stick_model(model)
         props = mass_properties(stick.mesh)
     summary: dict = {
@@ -236,9 +295,9 @@ def _stages(model: AircraftModel, out: Path, notice: Callable[[str], None]) -> d
             "inertia_kg_m2": {"Ixx": props.Ixx, "Iyy": props.Iyy, "Izz": props.Izz, "Ixz": props.Ixz},
         },
     }
-    with stage("natural frequencies"):
+    with stage("natural frequencies"), progress.stage("natural frequencies"):
         summary["modes"] = aircraft_frequencies(model)
-    with stage("wing ROM"):
+    with stage("wing ROM"), progress.stage("wing ROM"):
         rom, info = right_wing_rom(model, stick, out / ROM_FILE, notice=notice)
     summary["rom"] = {
         **info,
@@ -249,13 +308,54 @@ def _stages(model: AircraftModel, out: Path, notice: Callable[[str], None]) -> d
         "file": str(out / ROM_FILE),
     }
     if not model.is_cantilever:
-        with stage("CMS free-free frequencies"):
+        with stage("CMS free-free frequencies"), progress.stage("CMS free-free frequencies"):
             aircraft = assemble_aircraft(stick, right_wing_basis=rom.basis)
             cms = modal_analysis(aircraft.stiffness, aircraft.mass, None, 20)
             summary["modes"]["cms_free_free_hz"] = np.round(cms.frequencies, 6).tolist()
-        with stage("1 g statics"):
+        with stage("1 g statics"), progress.stage("1 g statics"):
             summary["one_g_held_at_centre"] = _one_g(model, stick, rom, props.mass * G)
-    return summary
+    return summary, rom
+
+
+def _study(job: Job, out: Path, rom: NonlinearROM, progress: Progress) -> dict:
+    """The stability study (or preload study) with its plots, then the time-domain runs."""
+    from simulator.stability import plots as figures
+    from simulator.stability.cases import critical_crossing
+    from simulator.stability.preload import preload_study
+    from simulator.stability.study import run_study, study_trim_model, summary as study_summary
+
+    result: dict = {}
+    settings = job.settings
+    if isinstance(settings, PreloadScenario):
+        with stage("preload study"), progress.stage("preload study"):
+            points = preload_study(job.model_path, settings.tip_forces, settings.settings)
+            result["preload"] = [p.row() for p in points]
+        with stage("stability plots"), progress.stage("stability plots"):
+            result["plots"] = [str(p) for p in figures.write_preload_plots(points, out)]
+        return result
+    study = None
+    if job.sweep:
+        with stage("stability study"), progress.stage("stability study"):
+            study = run_study(job.model, settings, rom=rom)
+            result["stability"] = study_summary(study)
+        with stage("stability plots"), progress.stage("stability plots"):
+            result["plots"] = [str(p) for p in figures.write_plots(study, out)]
+    if job.time is None:
+        return result
+    with stage("time-domain runs"), progress.stage("time-domain runs"):
+        onsets = {}
+        for case, res in ({} if study is None else study.results).items():
+            c = critical_crossing(res)
+            onsets[case] = None if c is None else (c.velocity, c.frequency)
+        tm = study_trim_model(job.model, rom, settings)
+        geometry = aircraft_geometry(job.model, DRAWING_LATTICE)
+        result["time_runs"] = [
+            record_run(r, tm, job.time, settings.altitude, settings.linearisation, settings.elastic_axes,
+                       geometry, out, job.name, job.model.digest,
+                       sweep_root_locus(study.results[r.case]) if study and r.case in study.results else None,
+                       progress)
+            for r in plan_runs(job.time, onsets)]
+    return result
 
 
 def report(summary: dict) -> list[str]:
@@ -282,4 +382,21 @@ def report(summary: dict) -> list[str]:
                 f"  {key:20s} deflection {t['tip_deflection_m'] / g['semispan_m'] * 100:6.2f} % semispan, "
                 f"twist {np.degrees(t['tip_twist_rad']):6.3f} deg, foreshortening {t['tip_foreshortening_m'] * 1e3:6.2f} mm"
             )
+    if "stability" in summary:
+        lines.append("stability  critical speed, frequency, branch per case:")
+        for name, c in summary["stability"]["cases"].items():
+            if c["critical_speed_m_s"] is not None:
+                lines.append(f"  {name:22s} {c['critical_speed_m_s']:7.2f} m/s {c['frequency_hz']:7.3f} Hz  {c['branch']}")
+        if summary["stability"].get("pk_linear_elastic_m_s") is not None:
+            lines.append(f"  {'p-k, linear elastic':22s} {summary['stability']['pk_linear_elastic_m_s']:7.2f} m/s")
+    for row in summary.get("preload", []):
+        v = row["flutter_speed_m_s"]
+        lines.append(f"preload    tip force {row['tip_force_N']:10.1f} N: flutter "
+                     + (f"{v:.2f} m/s" if v is not None else "none found"))
+    for r in summary.get("time_runs", []):
+        root = r["roots"].get("onset_branch", r["roots"]["least_damped"])
+        lines.append(f"time run   {r['name']}: {r['speed_m_s']:.2f} m/s, {r['frames']} frames over {r['duration_s']:g} s; "
+                     f"root {root['real_per_s']:+.3f} 1/s at {root['frequency_hz']:.2f} Hz; {Path(r['mcap']).stem}.mcap/.rrd")
+    if summary.get("plots"):
+        lines.append(f"plots      {len(summary['plots'])} PNG files")
     return lines

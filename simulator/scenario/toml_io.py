@@ -24,6 +24,11 @@ the field and the allowed range.  The schema (every table and key optional excep
               chordwise_boxes         integer in [1, 64]
     [preload] tip_forces_N            non-empty list in [-1e7, 1e7] N: a preload study instead
               n_modes                 integer in [2, 30], tangent modes kept
+    [time]    the time-domain runs of ``flexwing run`` (:mod:`simulator.scenario.time_io`)
+
+``flexwing run`` runs the stability sweep of a scenario and then its time-domain runs; a
+scenario with ``[time]`` but neither ``[speeds]`` nor ``[cases]`` has no sweep (its runs are at
+explicit speeds).
 
 Without ``[preload]`` the scenario is the aircraft's four-case study
 (:class:`~simulator.stability.study.StudySettings`), whose preload is the study's own: the
@@ -53,6 +58,8 @@ from simulator.stability.cases import Case, ElasticAxes
 from simulator.stability.preload import PreloadSettings
 from simulator.stability.study import StudySettings
 
+from .time_io import TimeRuns, parse_time_runs
+
 SCHEMA_VERSION = 1
 
 __all__ = ["SCHEMA_VERSION", "Scenario", "PreloadScenario", "ScenarioError", "parse_scenario", "load_scenario", "is_model_file"]
@@ -62,7 +69,8 @@ class ScenarioError(ModelError):
     """A scenario file that cannot be used; the message names file, field and allowed values."""
 
 
-_TOP_KEYS = {"schema_version", "name", "description", "model", "flight", "speeds", "cases", "lattice", "preload"}
+_TOP_KEYS = {"schema_version", "name", "description", "model", "flight", "speeds", "cases", "lattice", "preload",
+             "time"}
 _DEFAULT = StudySettings()
 _PRELOAD_DEFAULT = PreloadSettings()
 MAX_TIP_FORCE_N = 1e7
@@ -86,6 +94,9 @@ class Scenario:
     settings          : the four-case study's settings (speeds [m/s], altitude [m], cases,
                         lattice, ...), or a PreloadScenario
     source            : the file it was read from
+    time              : the time-domain runs of ``flexwing run`` (``[time]``), or None
+    sweep             : whether ``flexwing run`` runs the stability sweep (False for a
+                        scenario with ``[time]`` but neither ``[speeds]`` nor ``[cases]``)
     """
 
     name: str
@@ -93,6 +104,8 @@ class Scenario:
     model: Path | None
     settings: StudySettings | PreloadScenario
     source: str
+    time: TimeRuns | None = None
+    sweep: bool = True
 
 
 class _ScenarioReader(_Reader):
@@ -188,7 +201,13 @@ def parse_scenario(text: str, source: str = "<memory>", folder: Path | None = No
         pk = r.boolean(cases.get("pk", _DEFAULT.pk), "cases.pk")
         settings = dataclasses.replace(_DEFAULT, speed_min=v_min, speed_max=v_max, n_speeds=count,
                                        altitude=altitude, cases=run, elastic_axes=axes, pk=pk, lattice=density)
-    return Scenario(name, description, model, settings, source)
+    sweep = not ("time" in raw and "speeds" not in raw and "cases" not in raw)
+    time_runs = None
+    if "time" in raw:
+        if preload:
+            raise r.fail("time", "a preload scenario has no time-domain runs")
+        time_runs = parse_time_runs(r, raw["time"], settings.cases if sweep else None)
+    return Scenario(name, description, model, settings, source, time_runs, sweep)
 
 
 def _read_text(path: Path) -> str:
