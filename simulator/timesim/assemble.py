@@ -22,7 +22,7 @@ import numpy as np
 from simulator.aero.lattice import Lattice, build_lattice
 from simulator.aero.spline import BoxMotion, beam_spline
 from simulator.flight.condition import FlightCondition
-from simulator.flight.trim import TrimModel, TrimState, TrimVariant, trim, trimmed_lattice
+from simulator.flight.trim import TrimModel, TrimState, TrimVariant, gravity_loads, trim, trimmed_lattice
 from simulator.model.aircraft import Role
 from simulator.stability.cases import Case, ElasticAxes, case_model
 from simulator.stability.flight_coordinates import N_RIGID, stability_axes
@@ -31,8 +31,10 @@ from simulator.stability.linearise import FlightModel, LinearisationSettings, fl
 from simulator.structure.rotation import log_so3, rotate_nodal_loads
 
 from .model import TimeModelData
+from .nonlinear import StructuralRemainder, WingBlocks, taylor_remainder
 
-__all__ = ["TimeModelSettings", "gust_stations", "gust_gaf", "time_model_data", "time_model_tables"]
+__all__ = ["TimeModelSettings", "gust_stations", "gust_gaf", "nonlinear_terms", "time_model_data",
+           "time_model_tables"]
 
 
 @dataclass(frozen=True)
@@ -95,6 +97,37 @@ def _tip_rows(fm: FlightModel, tm: TrimModel, sel: np.ndarray) -> tuple[np.ndarr
     return np.vstack([deflection, twist]), trim_values
 
 
+def nonlinear_terms(fm: FlightModel, tm: TrimModel, sel: np.ndarray, gravity: float) -> dict:
+    """The remainder's fields of :class:`TimeModelData` (:mod:`~simulator.timesim.nonlinear`)
+    for the flight model ``fm`` about a nonlinear trim and the case selection ``sel``
+    (n_flight, n): the wing blocks (one of weight 2 when the wings' coordinates coincide, as in
+    symmetric flight), the trim's air loads and thrust along the stability axes (at the trim
+    they balance the weight: minus gravity's resultant) and the generalised gravity of the
+    elastic equations."""
+    ac, rom = tm.aircraft, tm.rom
+    maps, q0 = [], []
+    for role in (Role.RIGHT_WING, Role.LEFT_WING):
+        idx = ac.wing_coordinates[role]
+        maps.append(fm.elastic_map[idx] @ sel[N_RIGID:])
+        q0.append(fm.eta[idx])
+    same = (np.allclose(maps[0], maps[1], rtol=0.0, atol=1e-12 * np.abs(maps[0]).max())
+            and np.allclose(q0[0], q0[1], rtol=0.0, atol=1e-12 * max(np.abs(q0[0]).max(), 1e-300)))
+    if same:
+        maps, q0, weights = maps[:1], q0[:1], np.array([2.0])
+    else:
+        weights = np.ones(2)
+    g_body = gravity_loads(tm, fm.alpha, gravity).ravel()
+    rigid_force = -(fm.test[:, :2].T @ g_body)
+    test_e = fm.test[:, N_RIGID:] @ sel[N_RIGID:]
+    gravity_force = gravity * np.stack([test_e.T @ tm.gravity[0].ravel(), test_e.T @ tm.gravity[2].ravel()])
+    spanwise = np.array([i for i, label in enumerate(rom.labels) if label.startswith("span")], dtype=np.intp)
+    blocks = WingBlocks(rom.E1, rom.E2, rom.E3, np.array(q0), np.array(maps), weights)
+    r2, r3 = taylor_remainder(StructuralRemainder(blocks, spanwise if spanwise.size else None))
+    return dict(wing_E1=rom.E1, wing_E2=rom.E2, wing_E3=rom.E3, wing_q0=blocks.q0, wing_maps=blocks.maps,
+                wing_weights=weights, wing_spanwise=spanwise.astype(float), remainder_E2=r2, remainder_E3=r3,
+                rigid_force=rigid_force, gravity_force=gravity_force)
+
+
 def time_model_data(tm: TrimModel, case: Case, condition: FlightCondition, settings: TimeModelSettings,
                     qjj_undeformed=None, initial: TrimState | None = None) -> tuple[TimeModelData, TrimState | None]:
     """The data of ``case`` at ``condition`` (and the trim, None for the linear elastic case,
@@ -130,7 +163,8 @@ def time_model_data(tm: TrimModel, case: Case, condition: FlightCondition, setti
         mass=cm.structure.mass, stiffness=cm.structure.stiffness, damping=cm.structure.damping,
         A0=rfa.A0, A1=rfa.A1, A2=rfa.A2, lags=rfa.lags, lag_roots=rfa.lag_roots, c_ref=c_ref,
         thrust_force=sel.T @ (fm.test.T @ thrust.ravel()), station_x=centres,
-        rigid_rows=sel[:N_RIGID], tip_rows=tip_rows, tip_trim=tip_trim)
+        rigid_rows=sel[:N_RIGID], tip_rows=tip_rows, tip_trim=tip_trim,
+        **(nonlinear_terms(fm, tm, sel, condition.gravity) if case.nonlinear else {}))
     return data, state
 
 

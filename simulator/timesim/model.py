@@ -37,7 +37,7 @@ from simulator.stability.state_space import StructuralModel, aeroelastic_state_s
 from .discretisation import DerivativeInputSystem
 from .inputs import Channels
 
-__all__ = ["SOURCES", "TimeModelData", "TimeModel", "time_model", "interpolate_data"]
+__all__ = ["SOURCES", "NONLINEAR_FIELDS", "TimeModelData", "TimeModel", "time_model", "interpolate_data"]
 
 SOURCES = ("elevon", "thrust", "gust")          # external inputs: rad, N, m/s
 
@@ -59,6 +59,20 @@ class TimeModelData:
     rigid_rows      : (3, n) surge, heave, pitch of the flight coordinates per case coordinate
     tip_rows        : (2, n) tip deflection [m] and twist [rad] per case coordinate
     tip_trim        : (2,) their trim values
+
+    The nonlinear cases add the data of the remainder (:mod:`~simulator.timesim.nonlinear`;
+    None for the linear ones):
+
+    wing_E1, wing_E2, wing_E3 : the wing ROM's polynomial (n_w, n_w), (n_w, n_quad), (n_w, n_cubic)
+    wing_q0         : (n_b, n_w) trimmed wing coordinates of each distinct wing block
+    wing_maps       : (n_b, n_w, n) wing coordinates per case coordinate
+    wing_weights    : (n_b,) wings per block (2: both wings move alike)
+    wing_spanwise   : (n_s,) indices of the wing's spanwise coordinates, condensed nonlinearly
+                      (stored as floats)
+    remainder_E2, remainder_E3 : (n, n_quad(n)), (n, n_cubic(n)) the structural remainder's
+                      Taylor terms in the case coordinates (what the simulation evaluates)
+    rigid_force     : (2,) N, the trim's air loads and thrust along the stability x, z axes
+    gravity_force   : (2, n) generalised gravity ``sin(a) g[0] - cos(a) g[1]`` at attitude a
     """
 
     speed: float
@@ -82,6 +96,22 @@ class TimeModelData:
     rigid_rows: np.ndarray
     tip_rows: np.ndarray
     tip_trim: np.ndarray
+    wing_E1: np.ndarray | None = None
+    wing_E2: np.ndarray | None = None
+    wing_E3: np.ndarray | None = None
+    wing_q0: np.ndarray | None = None
+    wing_maps: np.ndarray | None = None
+    wing_weights: np.ndarray | None = None
+    wing_spanwise: np.ndarray | None = None
+    remainder_E2: np.ndarray | None = None
+    remainder_E3: np.ndarray | None = None
+    rigid_force: np.ndarray | None = None
+    gravity_force: np.ndarray | None = None
+
+    @property
+    def nonlinear(self) -> bool:
+        """Whether the data carry the nonlinear remainder."""
+        return self.wing_E1 is not None
 
     @property
     def n(self) -> int:
@@ -99,16 +129,20 @@ class TimeModelData:
 _ARRAYS = ("mass", "stiffness", "damping", "A0", "A1", "A2", "lags", "thrust_force", "station_x",
            "rigid_rows", "tip_rows", "tip_trim")
 _SCALARS = ("speed", "density", "alpha", "elevon", "thrust")
+NONLINEAR_FIELDS = ("wing_E1", "wing_E2", "wing_E3", "wing_q0", "wing_maps", "wing_weights", "wing_spanwise",
+                    "remainder_E2", "remainder_E3", "rigid_force", "gravity_force")
 
 
 def interpolate_data(a: TimeModelData, b: TimeModelData, speed: float) -> TimeModelData:
     """The data at ``a.speed <= speed <= b.speed``, linear in the speed (same coordinates,
     lag roots and stations)."""
     if a.coordinates != b.coordinates or not np.array_equal(a.lag_roots, b.lag_roots) \
-            or not np.array_equal(a.station_x, b.station_x):
-        raise ValueError("interpolate_data: the two speeds' models differ in coordinates, lag roots or stations")
+            or not np.array_equal(a.station_x, b.station_x) or a.nonlinear != b.nonlinear:
+        raise ValueError("interpolate_data: the two speeds' models differ in coordinates, lag roots, "
+                         "stations or nonlinear terms")
     t = (speed - a.speed) / (b.speed - a.speed)
-    kw = {n: (1.0 - t) * getattr(a, n) + t * getattr(b, n) for n in (*_ARRAYS, *_SCALARS)}
+    names = (*_ARRAYS, *_SCALARS, *(NONLINEAR_FIELDS if a.nonlinear else ()))
+    kw = {n: (1.0 - t) * getattr(a, n) + t * getattr(b, n) for n in names}
     kw["speed"] = float(speed)
     return TimeModelData(coordinates=a.coordinates, n_elastic=a.n_elastic, lag_roots=a.lag_roots,
                          c_ref=a.c_ref, **kw)

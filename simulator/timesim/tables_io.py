@@ -42,7 +42,7 @@ def save_tables(tables, info: dict, path: str | Path) -> Path:
     arrays, meta = {}, {"info": info, "speeds": []}
     for i, d in enumerate(tables):
         for f in dataclasses.fields(d):
-            if f.name not in _META:
+            if f.name not in _META and getattr(d, f.name) is not None:
                 arrays[f"{i}/{f.name}"] = np.asarray(getattr(d, f.name), dtype=float)
         meta["speeds"].append({n: (list(v) if isinstance(v := getattr(d, n), tuple) else v) for n in _META})
     text = json.dumps(meta, sort_keys=True)
@@ -76,7 +76,7 @@ def load_tables(path: str | Path) -> tuple[tuple[TimeModelData, ...], dict]:
     names = [f.name for f in dataclasses.fields(TimeModelData) if f.name not in _META]
     tables = []
     for i, m in enumerate(meta["speeds"]):
-        kw = {n: arrays[f"{i}/{n}"] for n in names}
+        kw = {n: arrays[f"{i}/{n}"] for n in names if f"{i}/{n}" in arrays}
         tables.append(TimeModelData(coordinates=tuple(m["coordinates"]), n_elastic=int(m["n_elastic"]),
                                     **{n: float(m[n]) for n in _META if n not in ("coordinates", "n_elastic")},
                                     **kw))

@@ -1,0 +1,123 @@
+"""Exponential Runge-Kutta step of ``x' = A x + B0 u + B1 u' + N(x)`` with the linear part and
+the piecewise-linear inputs exact.
+
+The nonlinear term acts through a fixed coupling: ``N(x) = Bn r(xi)``, ``xi = x[:n]`` (the
+generalised coordinates) and r (n,) a generalised load (:mod:`~simulator.timesim.nonlinear`).
+Over a step of length h from t (the input ``u + r_u s`` linear on it), the variation of
+constants ``x(t + h) = L_h(x) + int_0^h e^{A (h - s)} N(x(t + s)) ds``, with ``L_h`` the exact
+linear propagation with the inputs (:class:`~simulator.timesim.discretisation.Propagator`), is
+integrated by Cox and Matthews' ETDRK4 (J. Comput. Phys. 176, 2002, 430-455, Eq. 26-29)::
+
+    a = L_{h/2}(x) + (h/2) phi1(A h/2) N(x)
+    b = L_{h/2}(x) + (h/2) phi1(A h/2) N(a)
+    c = L_h(x) + e^{A h/2} (h/2) phi1(A h/2) N(x) + (h/2) phi1(A h/2) (2 N(b) - N(x))
+    x(t + h) = L_h(x) + h [f1 N(x) + 2 f2 (N(a) + N(b)) + f3 N(c)]
+
+with ``f1 = phi1 - 3 phi2 + 4 phi3``, ``f2 = phi2 - 2 phi3``, ``f3 = 4 phi3 - phi2`` at ``A h``
+(``phi_k`` the exponential integrator functions, ``phi_k(0) = 1/k!``), computed with ``e^{A h}``
+from one matrix exponential of the augmented matrix ``[[A, Bn, 0, 0], [0, 0, I, 0], [0, 0, 0,
+I], [0, 0, 0, 0]]`` (its first block row is ``[e^{Ah}, h phi1 Bn, h^2 phi2 Bn, h^3 phi3 Bn]``,
+Al-Mohy and Higham 2011).  Only the generalised coordinates of the stages enter N, so the
+stages are formed on their first n rows.  The scheme is of order 4 (checked against a
+DOP853 solution by the tests); with N = 0 it is the exact linear step.  The matrices are kept
+per step length (a handful on a fixed grid).
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from typing import Callable
+
+import numpy as np
+import scipy.linalg
+
+from .discretisation import DerivativeInputSystem, Propagator
+
+__all__ = ["ExponentialStepper"]
+
+
+class ExponentialStepper:
+    """ETDRK4 steps (module docstring) of ``system`` with ``N(x) = coupling r(x[:n])``.
+
+    coupling : (nx, n) state rate per unit generalised load
+    load     : xi (n,) -> r (n,) (the returned array may be a buffer reused by the next call)
+    """
+
+    def __init__(self, system: DerivativeInputSystem, coupling: np.ndarray,
+                 load: Callable[[np.ndarray], np.ndarray], max_cached: int = 64):
+        self.system = system
+        self.propagator = Propagator(system, max_cached)
+        nx = system.n_states
+        coupling = np.asarray(coupling, dtype=float)
+        if coupling.ndim != 2 or coupling.shape[0] != nx:
+            raise ValueError(f"coupling must be ({nx}, n), got {coupling.shape}")
+        self.n = int(coupling.shape[1])
+        self.coupling = coupling
+        self.load = load
+        self._cache: OrderedDict[float, tuple] = OrderedDict()
+        self._max = int(max_cached)
+        self._z = np.empty(nx + 2 * system.n_inputs)
+        self._loads = np.empty(3 * self.n)
+
+    def _phi(self, h: float) -> tuple[np.ndarray, ...]:
+        """(e^{Ah}, h phi1 Bn, h^2 phi2 Bn, h^3 phi3 Bn)."""
+        a, bn = self.system.A, self.coupling
+        nx, n = bn.shape
+        w = np.zeros((nx + 3 * n, nx + 3 * n))
+        w[:nx, :nx] = a
+        w[:nx, nx:nx + n] = bn
+        w[nx:nx + n, nx + n:nx + 2 * n] = np.eye(n)
+        w[nx + n:nx + 2 * n, nx + 2 * n:] = np.eye(n)
+        e = scipy.linalg.expm(w * h)[:nx]
+        return e[:, :nx], e[:, nx:nx + n], e[:, nx + n:nx + 2 * n], e[:, nx + 2 * n:]
+
+    def matrices(self, h: float) -> tuple:
+        """The step's matrices for length h > 0 (cached)."""
+        key = float(h)
+        hit = self._cache.get(key)
+        if hit is not None:
+            self._cache.move_to_end(key)
+            return hit
+        if not (np.isfinite(key) and key > 0.0):
+            raise ValueError(f"step length {h!r} s must be finite and positive")
+        n = self.n
+        phi_h, gu_h, gr_h = self.propagator.matrices(key)
+        phi_half, gu_half, gr_half = self.propagator.matrices(0.5 * key)
+        e_half, p1_half, _, _ = self._phi(0.5 * key)
+        _, p1, p2, p3 = self._phi(key)
+        k_half = p1_half[:n]                                     # (h/2) phi1(A h/2) Bn, xi rows
+        ek_half = (e_half @ p1_half)[:n]                         # e^{A h/2} (h/2) phi1(A h/2) Bn
+        # h [f1, 2 f2, f3] Bn with h^k phi_k Bn = p_k
+        f1 = p1 - 3.0 * p2 / key + 4.0 * p3 / key ** 2
+        f2 = 2.0 * (p2 / key - 2.0 * p3 / key ** 2)
+        f3 = 4.0 * p3 / key ** 2 - p2 / key
+        # one product for the linear propagations L_h (all rows) and L_{h/2} (xi rows) of
+        # [x; u; r_u]
+        lin = np.vstack([np.hstack([phi_h, gu_h, gr_h]), np.hstack([phi_half[:n], gu_half[:n], gr_half[:n]])])
+        out = (np.ascontiguousarray(lin), np.ascontiguousarray(k_half), np.ascontiguousarray(ek_half),
+               np.ascontiguousarray(np.hstack([f1, f2, f3])))
+        self._cache[key] = out
+        if len(self._cache) > self._max:
+            self._cache.popitem(last=False)
+        return out
+
+    def step(self, x: np.ndarray, h: float, u: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """x(t + h) (nx,) from x(t) with the input u(t + s) = u + r s on the step."""
+        lin, kh, ekh, f = self.matrices(h)
+        n, nx, nu = self.n, self.system.n_states, self.system.n_inputs
+        z = self._z
+        z[:nx] = x
+        z[nx:nx + nu] = u
+        z[nx + nu:] = r
+        lz = lin @ z
+        lf, l1 = lz[:nx], lz[nx:]                                # L_h(x), L_{h/2}(x) xi rows
+        loads = self._loads                                      # [N(x), N(a) + N(b), N(c)]
+        n0, nab, nc = loads[:n], loads[n:2 * n], loads[2 * n:]
+        n0[:] = self.load(x[:n])
+        na = self.load(l1 + kh @ n0)
+        nab[:] = na
+        nb = self.load(l1 + kh @ na)
+        nab += nb
+        nc[:] = self.load(lf[:n] + ekh @ n0 + kh @ (2.0 * nb - n0))
+        lf += f @ loads
+        return lf
