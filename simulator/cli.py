@@ -319,6 +319,69 @@ def cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _onset_lines(result: dict) -> list[str]:
+    lines = [f"{'case':22s} {'eigenvalue':>11s} {'time domain':>12s} {'rel. diff':>10s} {'freq. diff':>10s}  above onset"]
+    for name, c in result["cases"].items():
+        lines.append(f"{name:22s} {c['eigen_m_s']:7.3f} m/s {c['time_domain_m_s']:8.3f} m/s {c['rel_diff']:10.2e} "
+                     f"{c['freq_rel_diff']:10.2e}  {c['above_onset']}")
+        for d in c["damping"]:
+            lines.append(f"  damping ratio at {d['factor']:.2f} x onset ({d['speed_m_s']:.2f} m/s): eigenvalue "
+                         f"{d['eigen_damping_ratio']:+.5f}, time domain {d['time_domain_damping_ratio']:+.5f}")
+    return lines
+
+
+def cmd_onset(args: argparse.Namespace) -> int:
+    import time
+    from pathlib import Path
+
+    from simulator.rom.io import atomic_write
+    from simulator.run import prepare_output, remove_empty
+    from simulator.scenario import PreloadScenario, is_model_file, load_scenario
+    from simulator.stability.study import StudySettings
+    from simulator.timesim.onset import onset_study
+
+    target = _json_target(args.json)
+    if args.scenario is not None and not is_model_file(args.scenario):
+        scenario = load_scenario(args.scenario)
+        model_path, settings = scenario.model, scenario.settings
+        if isinstance(settings, PreloadScenario):
+            raise UsageError(f"onset: {args.scenario} is a preload scenario; onset needs a stability scenario "
+                             "(a free aircraft's speed sweep)")
+    else:
+        model_path, settings = args.scenario, StudySettings()
+    model = load_model(model_path)
+    if model.is_cantilever:
+        raise UsageError(f"onset: {model.source} is a cantilever wing; the onset of body-freedom flutter needs a "
+                         "free aircraft (a centre body and two wings)")
+    if args.plots is not None and not args.plots.strip():
+        raise UsageError("--plots: the plot folder must be named, got an empty string")
+    plots = Path(args.plots) if args.plots is not None else None
+    created = prepare_output(plots) if plots is not None else []
+    t0 = time.perf_counter()
+    try:
+        with stage("time-domain onset"):
+            onsets = onset_study(model, settings)
+        result = {"cases": {c.value: o.to_json() for c, o in onsets.items()}, "elapsed_s": time.perf_counter() - t0}
+        written = []
+        if plots is not None:
+            from simulator.timesim.onset_plots import write_onset_plots
+
+            with stage("onset plots"):
+                written = write_onset_plots(onsets, plots)
+    except BaseException:
+        remove_empty(created)
+        raise
+    if target is not None:
+        text = json.dumps(result, indent=2).encode()
+        atomic_write(target, lambda f: f.write(text))
+    lines = _onset_lines(result)
+    if written:
+        lines.append(f"{len(written)} plots written to {plots}: " + ", ".join(p.name for p in written))
+    lines.append(f"({result['elapsed_s']:.1f} s" + (f"; JSON written to {target})" if target else ")"))
+    print("\n".join(lines))
+    return 0
+
+
 def cmd_fmu_build(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -398,6 +461,18 @@ def build_parser() -> argparse.ArgumentParser:
                       help="run the per-speed work on an existing Dask cluster (tcp://host:port; "
                            "needs the 'cluster' extra), with the same results")
     stab.set_defaults(func=cmd_stability)
+
+    onset = sub.add_parser(
+        "onset",
+        help="body-freedom-flutter onset in the time domain (FMU simulations) against the eigenvalues",
+    )
+    onset.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
+                       help="stability scenario file (TOML, see scenarios/) or aircraft model file; the "
+                            "built-in reference flying wing when omitted")
+    onset.add_argument("--json", metavar="FILE", default=None, help="write the onset JSON to FILE")
+    onset.add_argument("--plots", metavar="DIR", default=None,
+                       help="write the PNG of the motion above the onset of each case into DIR (created)")
+    onset.set_defaults(func=cmd_onset)
 
     fmu = sub.add_parser("fmu", help="the FMI 2.0 co-simulation FMU of the flight model")
     fmu_sub = fmu.add_subparsers(dest="fmu_command", required=True)
