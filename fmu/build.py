@@ -60,7 +60,8 @@ class FmuSettings:
     """model: aircraft model file (None: the built-in flying wing); speeds [m/s]: the trims
     tabulated (the airspeed parameter may lie anywhere between the first and the last; between
     two the model is interpolated linearly); altitudes [m]: the altitudes tabulated (the
-    parameter must be one of them); cases: the cases built (the nonlinear ones need the wing
+    trim_altitude parameter may lie between the lowest and the highest; between two the
+    tables are interpolated linearly in the altitude); cases: the cases built (the nonlinear ones need the wing
     ROM's identification); time_model: gust stations, linearisation; default_speed [m/s]:
     the airspeed parameter's start value (None: the first speed)."""
 

@@ -38,7 +38,8 @@ if str(_HERE) not in sys.path:
 
 _PARAMETERS = (
     ("airspeed", "m/s", "true airspeed of the trimmed level flight"),
-    ("trim_altitude", "m", "altitude of the trimmed flight (standard atmosphere), the altitude output at the start"),
+    ("trim_altitude", "m", "altitude of the trimmed flight (standard atmosphere; between two tabulated altitudes "
+                           "the model is interpolated linearly), the altitude output at the start"),
     ("initial_pitch_rate", "rad/s", "initial perturbation: pitch rate at the start time"),
     ("initial_q1_rate", "1/s", "initial perturbation: rate of the first elastic coordinate q[1]"),
 )
@@ -52,6 +53,20 @@ _INPUTS = (
 
 class _BadParameter(ValueError):
     """A parameter outside its range (the message names it)."""
+
+
+def _between_altitudes(lower, upper, t: float):
+    """The tables (per speed) a fraction ``t`` of the way from the altitude of ``lower`` to that of
+    ``upper`` (the same speeds): every matrix, coefficient and trim value linear in the altitude,
+    as :func:`simulator.timesim.model.interpolate_data` makes them linear in the speed."""
+    import dataclasses
+
+    from simulator.timesim.model import interpolate_data
+
+    def blend(a, b):             # interpolate_data's fraction is (speed - a.speed) / (b.speed - a.speed)
+        return interpolate_data(dataclasses.replace(a, speed=0.0), dataclasses.replace(b, speed=1.0), t)
+
+    return [dataclasses.replace(blend(a, b), speed=a.speed) for a, b in zip(lower, upper)]
 
 
 class FlexWing(Fmi2Slave):
@@ -120,12 +135,19 @@ class FlexWing(Fmi2Slave):
             self._fail(f"FlexWing: nonlinear = {self.nonlinear}, rigid_body = {self.rigid_body}: case "
                        f"{case} not built into this FMU (built: {sorted(cfg['tables'])})")
         alts = cfg["altitudes"]
-        match = [a for a in alts if abs(a - self.trim_altitude) <= 1e-6 * max(1.0, abs(a))]
-        if not match:
-            self._fail(f"FlexWing: parameter trim_altitude = {self.trim_altitude!r} m must be one of the tabulated "
-                       f"altitudes {alts} m (the trims are not interpolated between altitudes: build the FMU "
-                       f"with the altitude wanted)")
-        return load_tables(self._here / cfg["tables"][case][str(alts.index(match[0]))])[0]
+        h = self.trim_altitude
+
+        def at(a):
+            return load_tables(self._here / cfg["tables"][case][str(alts.index(a))])[0]
+
+        match = [a for a in alts if abs(a - h) <= 1e-6 * max(1.0, abs(a))]
+        if match:
+            return at(match[0])
+        below, above = [a for a in alts if a < h], [a for a in alts if a > h]
+        if not below or not above:
+            self._fail(f"FlexWing: parameter trim_altitude = {h!r} m outside the tabulated altitudes "
+                       f"[{min(alts):g}, {max(alts):g}] m")
+        return _between_altitudes(at(max(below)), at(min(above)), (h - max(below)) / (min(above) - max(below)))
 
     def _build(self):
         import numpy as np

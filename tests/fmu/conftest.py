@@ -1,5 +1,5 @@
 """FlexWing.fmu built once per test session (linear integrated and elastic cases at 17 and 20
-m/s, sea level)."""
+m/s, at sea level and 1000 m)."""
 
 import pytest
 
@@ -8,7 +8,7 @@ import pytest
 def flexwing_fmu(tmp_path_factory):
     from fmu.build import FmuSettings, build_fmu
 
-    return build_fmu(FmuSettings(speeds=(17.0, 20.0)), tmp_path_factory.mktemp("fmu"))
+    return build_fmu(FmuSettings(speeds=(17.0, 20.0), altitudes=(0.0, 1000.0)), tmp_path_factory.mktemp("fmu"))
 
 
 @pytest.fixture(scope="session")

@@ -144,7 +144,7 @@ def test_two_instances_run_independently(fmu_description, fmu_unzipped):
 
 
 @pytest.mark.parametrize("name, value, says", [("airspeed", 50.0, "airspeed = 50.0 m/s outside"),
-                                                ("trim_altitude", 1000.0, "trim_altitude = 1000.0 m must be one of"),
+                                                ("trim_altitude", 3000.0, "trim_altitude = 3000.0 m outside the tabulated altitudes"),
                                                 ("airspeed", float("nan"), "airspeed = nan"),
                                                 ("nonlinear", True, "nonlinear_integrated not built")])
 def test_a_bad_parameter_is_an_error_logged_by_name_and_the_instance_can_be_freed(fmu_description, fmu_unzipped,
@@ -198,6 +198,31 @@ def test_failed_instances_freed_one_after_another_do_not_crash_the_host(fmu_unzi
     code = f"TESTS = {str(Path(__file__).parent)!r}\nUNZIPPED = {str(fmu_unzipped)!r}\n" + _FAILED_CYCLES
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stdout.strip().endswith("ok"), (out.returncode, out.stderr[-2000:])
+
+
+def test_between_tabulated_altitudes_the_model_is_the_trim_there(flexwing_fmu, flying_wing):
+    """At 500 m, between the FMU's 0 and 1000 m, the short period identified from the FMU's
+    pitch rate (matrix pencil) against the eigenvalue of the model trimmed at 500 m itself.
+    Linear interpolation in the altitude is second order in the spacing: at 20 m/s the
+    interpolated model's short period is off by 1.0e-4 in damping ratio and 5e-4 in frequency at
+    1000 m spacing, a quarter of that at 500 m; the tolerances are three times those."""
+    from simulator.stability.cases import Case
+    from simulator.stability.study import StudySettings, linear_rom, study_trim_model
+    from simulator.timesim.assemble import time_model_tables
+    from simulator.timesim.identification import matrix_pencil
+    from simulator.timesim.model import time_model
+
+    model, stick = flying_wing
+    tm = study_trim_model(model, linear_rom(model, stick), StudySettings())
+    lam = np.linalg.eigvals(time_model(time_model_tables(tm, Case.LINEAR_INTEGRATED, (20.0,), 500.0)[0]).system.A)
+    sp = lam[np.argmax(np.where((lam.imag > 3.0) & (lam.imag < 20.0), lam.real, -np.inf))]   # the short period
+    dt = 0.01
+    res = simulate_fmu(str(flexwing_fmu), stop_time=4.0, output_interval=dt, output=["pitch_rate", "altitude"],
+                       start_values={"airspeed": 20.0, "trim_altitude": 500.0, "initial_pitch_rate": 0.02})
+    assert res["altitude"][0] == pytest.approx(500.0)
+    mode = min(matrix_pencil(res["pitch_rate"], dt, rtol=1e-6), key=lambda m: abs(m.pole - sp))
+    assert mode.damping_ratio == pytest.approx(-sp.real / abs(sp), abs=3e-4)
+    assert 2 * np.pi * mode.frequency_hz == pytest.approx(sp.imag, rel=1.5e-3)
 
 
 def test_elastic_case_without_rigid_body(flexwing_fmu):
