@@ -386,7 +386,8 @@ def report(summary: dict) -> list[str]:
         lines.append("stability  critical speed, frequency, branch per case:")
         for name, c in summary["stability"]["cases"].items():
             if c["critical_speed_m_s"] is not None:
-                lines.append(f"  {name:22s} {c['critical_speed_m_s']:7.2f} m/s {c['frequency_hz']:7.3f} Hz  {c['branch']}")
+                lines.append(f"  {name:22s} {c['critical_speed_m_s']:7.2f} m/s {c['frequency_hz']:7.3f} Hz  "
+                             f"{c['branch']}")
         if summary["stability"].get("pk_linear_elastic_m_s") is not None:
             lines.append(f"  {'p-k, linear elastic':22s} {summary['stability']['pk_linear_elastic_m_s']:7.2f} m/s")
     for row in summary.get("preload", []):
@@ -395,8 +396,9 @@ def report(summary: dict) -> list[str]:
                      + (f"{v:.2f} m/s" if v is not None else "none found"))
     for r in summary.get("time_runs", []):
         root = r["roots"].get("onset_branch", r["roots"]["least_damped"])
-        lines.append(f"time run   {r['name']}: {r['speed_m_s']:.2f} m/s, {r['frames']} frames over {r['duration_s']:g} s; "
-                     f"root {root['real_per_s']:+.3f} 1/s at {root['frequency_hz']:.2f} Hz; {Path(r['mcap']).stem}.mcap/.rrd")
+        lines.append(f"time run   {r['name']}: {r['speed_m_s']:.2f} m/s, {r['frames']} frames over "
+                     f"{r['duration_s']:g} s; root {root['real_per_s']:+.3f} 1/s at {root['frequency_hz']:.2f} Hz; "
+                     f"{Path(r['mcap']).stem}.mcap/.rrd")
     if summary.get("plots"):
         lines.append(f"plots      {len(summary['plots'])} PNG files")
     return lines

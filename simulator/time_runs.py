@@ -5,8 +5,9 @@ inputs (:class:`simulator.scenario.time_io.TimeRuns`), recorded to ``<name>.mcap
 A run's model is the case's time-domain flight model about its trim at the run's speed
 (:func:`simulator.timesim.assemble.time_model_data`, the stability study's linearisation and
 elastic axes), integrated by the simulator's simulation of it (the nonlinear one for a
-nonlinear case, :mod:`simulator.timesim.nonlinear_simulation`) from the trim at t = 0 (inputs sampled every input step and held in between, zero order: the
-doublet's steps fall on samples and are exact).  Speeds placed by onset factors are multiples of
+nonlinear case, :mod:`simulator.timesim.nonlinear_simulation`) from the trim at t = 0; the
+inputs are sampled every input step and held in between, zero order (the doublet's steps fall
+on samples and are exact).  Speeds placed by onset factors are multiples of
 the case's critical speed in the stability sweep.  Each recording holds the frames of the
 deforming aircraft (:mod:`simulator.recording.flight_frames`), every output and input as a
 scalar series, and the root locus of the case's sweep when one ran.
@@ -32,11 +33,7 @@ from simulator.stability.linearise import LinearisationSettings
 from simulator.timesim.assemble import TimeModelSettings, time_model_data
 from simulator.timesim.inputs import Hold
 from simulator.timesim.model import TimeModel, time_model
-
-try:        # the simulator's factory: the nonlinear simulation for a nonlinear case's data
-    from simulator.timesim.nonlinear_simulation import simulation
-except ImportError:         # a simulator without it integrates every case linearly
-    from simulator.timesim.simulation import Simulation as simulation
+from simulator.timesim.nonlinear_simulation import simulation
 
 __all__ = ["TimeRun", "plan_runs", "sweep_root_locus", "record_run"]
 

@@ -62,7 +62,8 @@ from .time_io import TimeRuns, parse_time_runs
 
 SCHEMA_VERSION = 1
 
-__all__ = ["SCHEMA_VERSION", "Scenario", "PreloadScenario", "ScenarioError", "parse_scenario", "load_scenario", "is_model_file"]
+__all__ = ["SCHEMA_VERSION", "Scenario", "PreloadScenario", "ScenarioError", "parse_scenario", "load_scenario",
+           "is_model_file"]
 
 
 class ScenarioError(ModelError):

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from simulator.flight.condition import FlightCondition
 from simulator.model.toml_io import load_model
@@ -67,7 +68,8 @@ def rerun(env: dict, *args) -> subprocess.CompletedProcess:
     return subprocess.run([RERUN, *map(str, args)], env=env, capture_output=True, text=True, timeout=120)
 
 
-def resimulate(rom, runs, case: Case, speed: float, settings: StudySettings = StudySettings()) -> tuple[np.ndarray, dict]:
+def resimulate(rom, runs, case: Case, speed: float,
+               settings: StudySettings = StudySettings()) -> tuple[np.ndarray, dict]:
     """The outputs (n_frames, ny) at the frame times of ``runs`` of the case at ``speed``,
     integrated by :func:`simulator.timesim.simulation.simulate` from the input samples held
     zero order (the linear model: the reference of a linear case's recording), and the
@@ -84,3 +86,15 @@ def resimulate(rom, runs, case: Case, speed: float, settings: StudySettings = St
     frames = np.isin(np.round(t, 12), np.round(runs.times(), 12))
     names = [scalar_name(n, u) for n, u in zip(model.output_names, model.output_units)]
     return y[frames], dict(zip(names, range(len(names))))
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory, flying_wing_rom):
+    """The session's identified ROM as a cache file (copy it into an output folder)."""
+    return save_cache(flying_wing_rom, tmp_path_factory.mktemp("rom-cache"))
+
+
+@pytest.fixture(scope="module")
+def env(tmp_path_factory):
+    """The ``rerun`` command's environment."""
+    return rerun_env(tmp_path_factory.mktemp("rerun-config"))

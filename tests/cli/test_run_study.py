@@ -10,6 +10,9 @@ References:
   zero order), to 1e-9 of each series' peak (the two integrate the same intervals: rounding);
   the MCAP's float64 and the rrd's float64 scalars equal; the rrd positions the MCAP's to
   float32;
+* the viewer: a headless screenshot of a run's rrd shows the aircraft's orange surface in the
+  3D view (the left three fifths of the window, blueprint.VIEW_SHARES) and the plots' series
+  colours on the right (the layout and colours of simulator/recording/blueprint.py, style.py);
 * below and above the flutter onset: the linear elastic case at 0.95 and 1.05 x the onset of its
   sweep (the first wing torsion, 26 Hz): the envelope of the tip twist after the doublet decays
   below the onset and grows above it (the sweep's verdict), at the real part of the model's
@@ -24,13 +27,16 @@ import json
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from simulator.recording import read_recording
+from simulator.recording.screenshot import screenshot, vulkan_driver
+from simulator.recording.style import PLOT_RGBA, SURFACE_RGBA, rgba8
 from simulator.run import report, run
 from simulator.scenario import load_scenario
 from simulator.stability.cases import Case
 
-from .run_support import out_folder, rerun, rerun_env, resimulate, save_cache, short_scenario
+from .run_support import cache, env, out_folder, rerun, resimulate, short_scenario  # noqa: F401 (fixtures)
 
 SUMMARY_KEYS = {"model", "mass", "modes", "rom", "one_g_held_at_centre", "job", "elapsed_s"}
 
@@ -42,16 +48,6 @@ SHORT = {
     "gust_encounter.toml": {r"^duration_s = 6.0": "duration_s = 1.0"},
     "elevon_doublet.toml": {r"^duration_s = 6.0": "duration_s = 1.0"},
 }
-
-
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory, flying_wing_rom):
-    return save_cache(flying_wing_rom, tmp_path_factory.mktemp("rom-cache"))
-
-
-@pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    return rerun_env(tmp_path_factory.mktemp("rerun-config"))
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +82,8 @@ def test_scenario_writes_its_outputs(runs, env, name):
         for rec in (mcap, rrd):
             assert rec.complete and rec.n_frames == frames
             np.testing.assert_allclose(rec.time, time.times(), atol=0.5e-9)
-            assert {"tip_deflection_m", "pitch_angle_rad", "load_factor", "q_1", "elevon_rad", "gust_m_s"} <= set(rec.scalars)
+            assert {"tip_deflection_m", "pitch_angle_rad", "load_factor", "q_1", "elevon_rad",
+                    "gust_m_s"} <= set(rec.scalars)
             assert (rec.root_locus is not None) == scenario.sweep
         for key in mcap.scalars:
             np.testing.assert_array_equal(mcap.scalars[key], rrd.scalars[key])
@@ -139,3 +136,22 @@ def test_runs_below_and_above_the_onset(runs):
         assert np.sign(rate) == np.sign(entry["onset_factor"] - 1.0), (entry["name"], rate)
         assert abs(frequency - root["frequency_hz"]) < 0.05 * root["frequency_hz"], (entry["name"], frequency, root)
         assert abs(rate - root["real_per_s"]) < 0.15 * abs(root["real_per_s"]) + 0.5, (entry["name"], rate, root)
+
+
+def _colour(image: np.ndarray, rgba, tol: int = 40) -> np.ndarray:
+    return np.all(np.abs(image[..., :3].astype(int) - np.array(rgba8(rgba)[:3])) <= tol, axis=-1)
+
+
+@pytest.mark.skipif(not vulkan_driver(), reason="no Vulkan driver (ICD) installed: the rerun viewer cannot "
+                    "render here (Debian: apt-get install mesa-vulkan-drivers, as .ci/run does)")
+def test_screenshot_of_a_run_shows_the_aircraft_and_the_plots(runs, tmp_path):
+    """The viewer's window on the bff study's run above the onset, at its last frame."""
+    _, _, summary = runs["bff_study.toml"]
+    rrd = summary["time_runs"][1]["rrd"]                                    # linear, 1.05 x onset
+    image = np.asarray(Image.open(screenshot(rrd, tmp_path / "shot.png", fade_s=0.0)).convert("RGB"))
+    h, w = image.shape[:2]
+    assert image.std() > 20
+    split = int(0.6 * w)
+    aircraft = _colour(image, SURFACE_RGBA)
+    assert aircraft[:, :split].sum() > 0.01 * h * w and aircraft[:, split:].sum() < 0.1 * aircraft.sum()
+    assert _colour(image[:, split:], PLOT_RGBA[0], tol=50).sum() > 100                 # a drawn series

@@ -29,42 +29,25 @@ What the pictures must show (the layout and colours are the recording's: :mod:`.
 from __future__ import annotations
 
 import dataclasses
-import glob
 import io
-import os
-import socket
-import time
 
 import numpy as np
 import pytest
-import rerun as rr
 from PIL import Image
 
 from simulator.recording import McapSettings, Recorder
 from simulator.recording.blueprint import EYE_DIRECTION
 from simulator.recording.replay import viewer
+from simulator.recording.screenshot import connect, free_port, vulkan_driver, wait_loaded
 from simulator.recording.style import BEAM_RGBA, PLOT_RGBA, SURFACE_RGBA, rgba8
 
-ICD_DIRS = ("/usr/share/vulkan/icd.d", "/etc/vulkan/icd.d", "/usr/local/share/vulkan/icd.d")
-LOAD_TIMEOUT_S = 120.0
 PLOTS = {"tip": ("tip_deflection_m", "tip_foreshortening_m"), "twist": ("tip_twist_rad",), "load": ("load_factor",)}
 
 
-def _vulkan_driver() -> bool:
-    named = os.environ.get("VK_DRIVER_FILES") or os.environ.get("VK_ICD_FILENAMES")
-    return bool(named) or any(glob.glob(os.path.join(d, "*.json")) for d in ICD_DIRS)
-
-
 pytestmark = pytest.mark.skipif(
-    not _vulkan_driver(),
+    not vulkan_driver(),
     reason="no Vulkan driver (ICD) installed: the rerun viewer cannot render here "
            "(Debian: apt-get install mesa-vulkan-drivers, as .ci/run does)")
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _mask(image: np.ndarray, rgba, tol: int = 40) -> np.ndarray:
@@ -74,17 +57,6 @@ def _mask(image: np.ndarray, rgba, tol: int = 40) -> np.ndarray:
 
 def _png(data: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
-
-
-def _loaded(client: rr.Viewer, end_ns: int) -> None:
-    deadline = time.monotonic() + LOAD_TIMEOUT_S
-    while time.monotonic() < deadline:
-        state = client.get_state()
-        timelines = [t for r in state.recordings for t in r.timelines if t.name == "time"]
-        if not state.loading and timelines and timelines[0].end == end_ns:
-            return
-        time.sleep(0.2)
-    raise AssertionError(f"the viewer did not load the recording in {LOAD_TIMEOUT_S} s: {state}")
 
 
 @pytest.fixture(scope="module")
@@ -97,24 +69,13 @@ def shots(tmp_path_factory, frames, root_locus, rerun_env):
             rec.write(dataclasses.replace(f, body_position=[-20.0 * f.time, 0.0, 2.0 * f.time]))
         rec.write_root_locus(root_locus)
     end_ns = round(frames[-1].time * 1e9)
-    port = _free_port()
+    port = free_port()
     with pytest.MonkeyPatch.context() as mp:
         for key in ("XDG_CONFIG_HOME", "XDG_DATA_HOME", "XDG_RUNTIME_DIR"):
             mp.setenv(key, rerun_env[key])
         with viewer(mcap, port=port, extra_args=["--headless", "--window-size", "1280x720"]) as proc:
-            url = f"rerun+http://127.0.0.1:{port}/proxy"
-            deadline = time.monotonic() + LOAD_TIMEOUT_S
-            while True:
-                assert proc.poll() is None, f"the viewer exited with status {proc.returncode}"
-                try:
-                    client = rr.Viewer.connect(url)
-                    client.get_state()
-                    break
-                except Exception:
-                    if time.monotonic() > deadline:
-                        raise
-                    time.sleep(0.3)
-            _loaded(client, end_ns)
+            client = connect(proc, port)
+            wait_loaded(client, end_ns)
             views = {v.name: v for v in client.get_state().views}
             client.set_time("time", duration=0.0, play_state="paused")
             first = _png(client.take_screenshot(views["aircraft"].view_id))
