@@ -10,7 +10,10 @@ For each integrated case (:attr:`Case.LINEAR_INTEGRATED`, :attr:`Case.NONLINEAR_
    grid speed, :func:`simulator.stability.tracking.continue_branch`, on the models interpolated
    linearly in the speed as the study does);
 2. an FMU (:func:`fmu.build.build_fmu`) of that case tabulated at the same speeds, so that its
-   model between two table speeds is the study's interpolated model;
+   model between two table speeds is the study's interpolated model; where the FMU cannot
+   interpolate its tables in the speed (:func:`simulator.timesim.model.interpolate_data`
+   refuses them, e.g. gust stations that move with the trim's deformation), every trial speed
+   gets an FMU of its own with that speed tabulated;
 3. free responses (``fmpy.simulate_fmu``: an initial pitch rate, the ``output`` recorded every
    ``dt``, the first ``skip`` seconds of the elastic transients left out) whose dominant mode
    (:func:`simulator.timesim.identification.dominant_mode`) grows or decays; bisection on the
@@ -216,6 +219,7 @@ class CaseOnset:
     above_speed: float
     above_response: Response
     table_speeds: tuple[float, ...]
+    interpolated: bool
     elapsed_s: float
 
     @property
@@ -241,12 +245,35 @@ class CaseOnset:
                                     "end_s": float(self.above_response.time[-1]) if self.above_response.time.size
                                     else None},
                 "bisection": [{"speed_m_s": v, "growth_rate_per_s": g} for v, g in self.bisection],
-                "table_speeds_m_s": list(self.table_speeds), "elapsed_s": self.elapsed_s}
+                "table_speeds_m_s": list(self.table_speeds),
+                "fmu_tables": "interpolated between the table speeds" if self.interpolated
+                else "one FMU per trial speed (the tables cannot be interpolated in the speed)",
+                "elapsed_s": self.elapsed_s}
 
 
 def _finite(x: float) -> float | None:
     """x, or None (JSON null) when it is not finite (an envelope the run could not follow)."""
     return float(x) if np.isfinite(x) else None
+
+
+def _interpolable(fmu_path: Path, case: Case) -> bool:
+    """Whether the FMU's tables of ``case`` can be interpolated between each two speeds (the check of
+    :func:`simulator.timesim.model.interpolate_data`, which the FMU applies)."""
+    import zipfile
+
+    from .model import interpolate_data
+    from .tables_io import load_tables
+
+    with zipfile.ZipFile(fmu_path) as z, tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "tables.npz"
+        path.write_bytes(z.read(f"resources/tables_{case.value}_0.npz"))
+        tables = load_tables(path)[0]
+    try:
+        for a, b in zip(tables[:-1], tables[1:]):
+            interpolate_data(a, b, 0.5 * (a.speed + b.speed))
+    except ValueError:
+        return False
+    return True
 
 
 def _window_study(model, rom, study_settings, case: Case, centre: float, settings: OnsetSettings):
@@ -278,14 +305,27 @@ def case_onset(model, rom, tm, study_settings, case: Case, coarse_speed: float, 
     j = crossing.branch
     vc = crossing.velocity
     speeds = tuple(float(v) for v in study.settings.speeds)
-    fmu_path = build_fmu(FmuSettings(model=None, speeds=speeds, altitudes=(study_settings.altitude,), cases=(case,),
-                                     time_model=TimeModelSettings(linearisation=study_settings.linearisation,
-                                                                  elastic_axes=study_settings.elastic_axes)),
-                         work / case.value, trim_model=tm)
     alt = study_settings.altitude
+    time_settings = TimeModelSettings(linearisation=study_settings.linearisation,
+                                      elastic_axes=study_settings.elastic_axes)
+
+    def build(table_speeds, name):
+        return build_fmu(FmuSettings(model=None, speeds=table_speeds, altitudes=(alt,), cases=(case,),
+                                     time_model=time_settings), work / name, trim_model=tm)
+
+    window_fmu = build(speeds, case.value)
+    interpolated = _interpolable(window_fmu, case)
+    own: dict[float, Path] = {}
+
+    def fmu_for(v: float) -> Path:
+        if interpolated or v in speeds:
+            return window_fmu
+        if v not in own:
+            own[v] = build((v,), f"{case.value}_{len(own)}")
+        return own[v]
 
     def mode_at(v: float) -> Mode:
-        return identify(fmu_response(fmu_path, case, v, settings.perturbation, settings.duration, settings, alt),
+        return identify(fmu_response(fmu_for(v), case, v, settings.perturbation, settings.duration, settings, alt),
                         settings)
 
     lo, hi = speeds[0], speeds[-1]
@@ -312,7 +352,7 @@ def case_onset(model, rom, tm, study_settings, case: Case, coarse_speed: float, 
                         "time_domain_frequency_hz": m.frequency_hz})
     v_above = speeds[-1]
     try:
-        above_resp = fmu_response(fmu_path, case, v_above, settings.above_perturbation, settings.above_duration,
+        above_resp = fmu_response(window_fmu, case, v_above, settings.above_perturbation, settings.above_duration,
                                   settings, alt)
         envelope = classify_envelope(above_resp, settings.saturation)
     except FmuRunError as exc:            # a step the model cannot take: the motion left it
@@ -322,7 +362,7 @@ def case_onset(model, rom, tm, study_settings, case: Case, coarse_speed: float, 
         envelope = Envelope(np.zeros(0), np.zeros(0), np.inf, np.inf, "divergence", np.inf)
     return CaseOnset(case, result.names[j], vc, crossing.frequency / (2 * np.pi), v_td, f_td,
                      abs(lam_td.imag) / (2 * np.pi), tuple(history), tuple(damping), envelope, v_above, above_resp,
-                     speeds, time.perf_counter() - t0)
+                     speeds, interpolated, time.perf_counter() - t0)
 
 
 def onset_study(model, study_settings, settings: OnsetSettings = OnsetSettings(), rom=None,
