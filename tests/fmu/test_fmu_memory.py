@@ -1,7 +1,8 @@
 """200 instantiate / simulate / free cycles of FlexWing.fmu in one process: the resident set
-size grows by less than 0.1 MB per cycle after the first 20 (imports and caches warmed).  One
-leaked instance holds its tables, model and exponential cache, 1.5 MB or more, so a leak of the
-model is fifteen times the bound.  What remains (about 0.008 MB per cycle on the reference
+size grows by less than 0.02 MB per cycle after the first 20 (imports and caches warmed).  One
+leaked instance holds its tables, model and exponential cache, 1.5 MB or more (75 times the
+bound), and a slave class made and kept per instantiation, as when the FMU's script defined the
+class, grew it by 0.035 MB per cycle.  What remains (0.007-0.008 MB per cycle on the reference
 machine) is outside the slave: pythonfmu 0.7's class lookup keeps a list and strings per
 instantiation, fmpy its function pointers (fmu/README.md)."""
 
@@ -29,7 +30,7 @@ def test_200_cycles_show_no_memory_growth(fmu_description, fmu_unzipped):
         rss.append(_rss_mb())
     per_cycle = (rss[-1] - rss[19]) / 180
     print(f"RSS after 20 cycles {rss[19]:.1f} MB, after 200 {rss[-1]:.1f} MB: {per_cycle:.3f} MB per cycle")
-    assert per_cycle < 0.1
+    assert per_cycle < 0.02
 
 
 def test_instances_leave_one_resources_path_and_one_slave_class(fmu_description, fmu_unzipped):
