@@ -135,9 +135,13 @@ NONLINEAR_FIELDS = ("wing_E1", "wing_E2", "wing_E3", "wing_q0", "wing_maps", "wi
 
 def interpolate_data(a: TimeModelData, b: TimeModelData, speed: float) -> TimeModelData:
     """The data at ``a.speed <= speed <= b.speed``, linear in the speed (same coordinates,
-    lag roots and stations)."""
+    lag roots and, within 1 % of their spacing, stations)."""
+    # the stations of a nonlinear case move with the deformed lattice of each trim (by ~1e-5 of
+    # their spacing between neighbouring speeds): interpolated like the rest
+    same_stations = a.station_x.shape == b.station_x.shape and np.allclose(
+        a.station_x, b.station_x, rtol=0.0, atol=1e-2 * float(np.abs(a.station_x).max()) / a.station_x.size)
     if a.coordinates != b.coordinates or not np.array_equal(a.lag_roots, b.lag_roots) \
-            or not np.array_equal(a.station_x, b.station_x) or a.nonlinear != b.nonlinear:
+            or not same_stations or a.nonlinear != b.nonlinear:
         raise ValueError("interpolate_data: the two speeds' models differ in coordinates, lag roots, "
                          "stations or nonlinear terms")
     t = (speed - a.speed) / (b.speed - a.speed)

@@ -24,16 +24,30 @@ them in one gather and two matrix-vector products into preallocated buffers.
 
 **Condensation.**  Every direction of the CMS space beyond the kept modes (the spanwise
 foreshortening, tip-attachment and higher wing coordinates, the centre body's residual modes)
-follows the kept ones *linearly*, by the static condensation with the tangent at the trim built
-into E (:mod:`simulator.stability.flight_coordinates`).  A nonlinear refinement of the spanwise
-coordinates ``s`` is available (``refine``: the wing block's coordinates ``q = q0 + G xi + S s``
-with ``S^T [F(q) - F(q0)] = S^T T(q0) G xi``, Newton from s = 0 at every evaluation); when
-``S^T T(q0) G = 0`` (a wing clamped at rest, whose linear stiffness does not couple spanwise
-and bending coordinates) it is the stationarity ``dU/ds = 0`` of the strain energy, and the
-condensed energy ``U(q(xi))`` is then conserved exactly by the continuous dynamics.  The flight
-model keeps the linear condensation: on the flying wing about its trims (tip deflection 2-4 %
-of the semispan) the static response of the time model to a large elevon step differs from the
-full ROM solution by what ``benchmarks/realtime.py --condensation`` prints (README, notes).
+follows the kept ones by the static condensation with the tangent at the trim built into E
+(:mod:`simulator.stability.flight_coordinates`).  Linearly, that is not enough for the spanwise
+coordinates: the ROM's bending stiffening is the difference of its large quartic bending term
+and the relief of the foreshortening, and a spanwise coordinate that follows the bending only
+linearly leaves the first one unbalanced (on the flying wing at 30 m/s the first bending
+frequency rises from 5.93 to 6.56 Hz at a 1.8 mm tip deflection, and the static response of the
+time model to a load that bends the tip by a further 5 % of the semispan is 5 % too large,
+beyond 10 % it has no solution).  So the spanwise coordinates ``s`` (``refine``) are condensed
+nonlinearly: ``q = q0 + G xi + S s`` with ``S^T [F(q) - F(q0)] = S^T T(q0) G xi``, solved by
+Newton from s = 0 at each evaluation (:class:`StructuralRemainder`), which keeps ``s`` of
+second order in xi.  When ``S^T T(q0) G = 0`` (a wing clamped at rest, whose linear stiffness
+does not couple spanwise and bending coordinates) it is the stationarity ``dU/ds = 0`` of the
+strain energy and the condensed energy ``U(q(xi))`` is then conserved exactly by the continuous
+dynamics; about the flying wing's trim ``S^T T(q0) G`` is 1.4e-3 of ``T(q0) G``.  The other
+directions stay linear.  What the simulation evaluates is the Taylor series of that remainder
+to third order in xi (:func:`taylor_remainder`, a cubic polynomial in the n case coordinates:
+a few microseconds per evaluation instead of a Newton solve).  Cost, against the full ROM's
+static solution (CMS coordinates, body axes held) under a dead load that bends the tip from
+the 30 m/s trim (3.7 % of the semispan) by a further 5 / 10 / 20 % of the semispan: the tip
+deflection of the time model is 1.0 / 2.2 / 2.1 % short (the linear model's is 0.1 % off);
+condensing all the wing's higher coordinates nonlinearly as well would halve it, at the cost
+of a Newton solve in 11 coordinates per evaluation (tests/timesim/test_nonlinear_model.py).  The
+Taylor truncation itself is below 1e-4 of the remainder at a 1 % of semispan motion and 1.3 %
+at 30 %.
 
 **Attitude.**  The trim's air loads and thrust are fixed in the body axes; the rigid-body
 equations are their resultant along the stability (inertial) axes, which the body has turned

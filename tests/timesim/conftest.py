@@ -20,3 +20,21 @@ def integrated_tables(linear_trim_model):
     from simulator.timesim.assemble import time_model_tables
 
     return time_model_tables(linear_trim_model, Case.LINEAR_INTEGRATED, (24.0, 36.0))
+
+
+@pytest.fixture(scope="session")
+def nonlinear_trim_model(flying_wing, flying_wing_rom):
+    from simulator.stability.study import StudySettings, study_trim_model
+
+    model, _ = flying_wing
+    return study_trim_model(model, flying_wing_rom, StudySettings())
+
+
+@pytest.fixture(scope="session")
+def nonlinear_tables(nonlinear_trim_model):
+    """TimeModelData of the nonlinear integrated case at 28 and 32 m/s, sea level (either side
+    of the body-freedom-flutter onset of this case, 30.05 m/s)."""
+    from simulator.stability.cases import Case
+    from simulator.timesim.assemble import time_model_tables
+
+    return time_model_tables(nonlinear_trim_model, Case.NONLINEAR_INTEGRATED, (28.0, 32.0))
