@@ -194,11 +194,12 @@ class FlexWing(Fmi2Slave):
         return False
 
     def exit_initialization_mode(self):
-        from simulator.timesim.simulation import Simulation
+        from simulator.timesim.nonlinear_simulation import simulation
 
         try:
             model, x0 = self._build()
-            self._sim = Simulation(model, start_time=getattr(self, "_start", 0.0), x0=x0)
+            # the nonlinear integration when the case's tables carry the nonlinear terms
+            self._sim = simulation(model, start_time=getattr(self, "_start", 0.0), x0=x0)
             self._sim.set_inputs(self.elevon, self.thrust, self.gust_velocity)
             self._update_outputs()
         except _BadParameter as exc:
