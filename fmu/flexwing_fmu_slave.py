@@ -1,5 +1,6 @@
-"""The FlexWing co-simulation slave (pythonfmu): the linear time-domain flight model of
-:mod:`simulator.timesim` about the trims tabulated in the FMU's resources.
+"""The FlexWing co-simulation slave (pythonfmu): the time-domain flight model of
+:mod:`simulator.timesim` about the trims tabulated in the FMU's resources (linear for the
+linear cases, nonlinear for the nonlinear ones).
 
 Resources (next to this file in the FMU): ``flexwing_fmu.json`` (the build settings, the cases
 and their table files, the number of elastic outputs), ``tables_<case>.npz``
@@ -70,12 +71,13 @@ def _between_altitudes(lower, upper, t: float):
 
 
 class FlexWing(Fmi2Slave):
-    """Linear aeroelastic flight model of the flexible flying wing about a trim."""
+    """Aeroelastic flight model of the flexible flying wing about a trim."""
 
     author = "flexwing"
-    description = ("Flexible flying wing in symmetric flight: linearised aeroelastic model about "
-                   "the trim (structure, rigid body, Roger unsteady aerodynamics), elevon, thrust "
-                   "and convected vertical gust inputs")
+    description = ("Flexible flying wing in symmetric flight: aeroelastic model about the trim, "
+                   "linear or with the wings' geometric nonlinearity and large pitch (structure, "
+                   "rigid body, Roger unsteady aerodynamics), elevon, thrust and convected vertical "
+                   "gust inputs")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
