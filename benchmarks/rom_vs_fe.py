@@ -12,7 +12,8 @@ another.  The held-out cases (``VALIDATION_LOADS`` and the frozen ``TEST_LOADS``
 tagged with its "set") are distributed follower lift with pitching moments, chordwise loads and
 point loads along the span; "in_training" says whether a case's load is (to a cosine of 0.999)
 one of the training loads.  ``--seeds N`` identifies with the training draws seed 0..N-1 and
-reports each one's worst errors per set ("worst_by_seed").
+reports each one's worst errors per set ("worst_by_seed").  ``--conservative`` measures the
+conservative (strain-energy) ROM of :mod:`simulator.rom.energy` instead of the regression ROM.
 """
 
 from __future__ import annotations
@@ -178,14 +179,20 @@ def run_benchmark(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_loa
     rom = ident.rom
     held_out = held_out_loads(mesh, chord)
     cases, fe_s, rom_s = held_out_cases(mesh, fixed, rom, held_out, fractions, ident.case_loads)
-    # without the spanwise modes (same FE states, refitted)
-    rom0, *_ = fit_rom(mesh, fixed, ident.data, dataclasses.replace(settings, n_spanwise=0))
-    f30 = scale_to_tip_deflection(mesh, fixed, held_out["elliptic lift + tip force"][1], 0.3)
-    no_span = compare_static(mesh, fixed, rom0, f30)
+    # without the spanwise modes (same FE states, refitted; the conservative ROM has none)
+    no_span = None
+    if not settings.conservative:
+        rom0, *_ = fit_rom(mesh, fixed, ident.data, dataclasses.replace(settings, n_spanwise=0))
+        f30 = scale_to_tip_deflection(mesh, fixed, held_out["elliptic lift + tip force"][1], 0.3)
+        no_span = compare_static(mesh, fixed, rom0, f30)
     tangent = {}
     for frac in (0.3,):
-        fe_f, rom_f = compare_tangent_frequencies(
-            mesh, fixed, rom, scale_to_tip_deflection(mesh, fixed, held_out["elliptic lift + tip force"][1], frac))
+        try:
+            fe_f, rom_f = compare_tangent_frequencies(
+                mesh, fixed, rom, scale_to_tip_deflection(mesh, fixed, held_out["elliptic lift + tip force"][1], frac))
+        except RomNonConvergenceError as exc:
+            tangent[f"{frac:.0%}"] = {"rom_failure": str(exc)}
+            continue
         tangent[f"{frac:.0%}"] = {"fe_hz": fe_f.round(4).tolist(), "rom_hz": rom_f.round(4).tolist(),
                                   "rel_error": (rom_f / fe_f - 1).round(5).tolist()}
     r = ident.regression
@@ -204,7 +211,8 @@ def run_benchmark(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_loa
         "force_tangent_us": _micro_benchmark(rom),
         "rom_fe_speed_ratio": fe_s / max(rom_s, 1e-12),
         "identification_timings": ident.timings,
-        "without_spanwise_modes_30pct": {
+        "conservative": settings.conservative,
+        "without_spanwise_modes_30pct": None if no_span is None else {
             "rel_error_deflection": float(no_span.rel_error[0]),
             "rel_error_twist": float(no_span.rel_error[1]),
             "rel_error_foreshortening": float(no_span.rel_error[2]),
@@ -222,6 +230,9 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=0, metavar="N",
                     help="also identify with the training draws seed 0..N-1 and report each one's"
                          " worst held-out errors per set (adds 'worst_by_seed' to the JSON)")
+    ap.add_argument("--conservative", action="store_true",
+                    help="identify the conservative (strain-energy) ROM, IdentificationSettings("
+                         "conservative=True), instead of the regression of Eq. 6")
     args = ap.parse_args(argv)
     if args.seeds < 0:
         ap.error(f"--seeds must be >= 0, got {args.seeds}")
@@ -232,17 +243,19 @@ def main(argv=None) -> int:
     else:
         mesh, fixed, chord, aero_load = flying_wing(args.model or None)
         wing = f"right wing of {args.model or 'the built-in model'} (vortex-lattice test loads)"
-    res = run_benchmark(mesh, fixed, chord, aero_load=aero_load)
+    settings = IdentificationSettings(conservative=args.conservative)
+    res = run_benchmark(mesh, fixed, chord, aero_load=aero_load, settings=settings)
     if args.seeds:
-        settings = IdentificationSettings()
         others = [s for s in range(args.seeds) if s != settings.seed]
         res["worst_by_seed"] = {str(settings.seed): res["worst"]} if settings.seed < args.seeds else {}
         res["worst_by_seed"].update(seed_scatter(mesh, fixed, chord, aero_load, settings, others))
     if args.json:
-        keys = ("cases", "worst", "identify_s", "fe_solve_s", "rom_solve_s") + (("worst_by_seed",) if args.seeds else ())
+        keys = (("conservative", "cases", "worst", "identify_s", "identification_timings", "fit_residual",
+                 "fe_solve_s", "rom_solve_s", "tangent_frequencies") + (("worst_by_seed",) if args.seeds else ()))
         print(json.dumps({k: res[k] for k in keys}, indent=1))
         return 0
-    print(f"ROM vs nonlinear FE: {wing}, {mesh.n_elements} elements, {res['n_modes']} ROM coordinates")
+    kind = "conservative (strain-energy)" if res["conservative"] else "regression (Eq. 6)"
+    print(f"ROM vs nonlinear FE: {wing}, {mesh.n_elements} elements, {res['n_modes']} ROM coordinates, {kind}")
     print(f"  basis: {' '.join(res['labels'])}")
     print(f"  identification {res['identify_s']:.2f} s: {res['n_samples']} samples, "
           f"{res['n_unknowns_per_equation']} unknowns per equation, fit residual "
@@ -257,9 +270,13 @@ def main(argv=None) -> int:
               f" {100 * c['rel_error_deflection']:6.2f} {100 * c['rel_error_twist']:6.2f}"
               f" {100 * c['rel_error_foreshortening']:6.2f}")
     ns = res["without_spanwise_modes_30pct"]
-    print(f"  without the spanwise modes, 30 %: deflection {100 * ns['rel_error_deflection']:.2f} %,"
-          f" twist {100 * ns['rel_error_twist']:.2f} %, foreshortening {100 * ns['rel_error_foreshortening']:.1f} %")
+    if ns is not None:
+        print(f"  without the spanwise modes, 30 %: deflection {100 * ns['rel_error_deflection']:.2f} %,"
+              f" twist {100 * ns['rel_error_twist']:.2f} %, foreshortening {100 * ns['rel_error_foreshortening']:.1f} %")
     for k, v in res["tangent_frequencies"].items():
+        if "rom_failure" in v:
+            print(f"  tangent frequencies about the {k} state: ROM failed: {v['rom_failure'][:60]}")
+            continue
         print(f"  tangent frequencies about the {k} state, FE  [Hz]: {v['fe_hz']}")
         print(f"                                      ROM error [%]: {np.round(100 * np.array(v['rel_error']), 2).tolist()}")
     for seed, sets in res.get("worst_by_seed", {"(this run)": res["worst"]}).items():

@@ -59,11 +59,12 @@ from simulator.structure.statics import (
 )
 
 from .basis import LinearModeSet, RomBasis, build_basis, node_frames, spanwise_fields_from_solutions
+from .condensation import condensation_loads, conjugate_modal_forces, stiffness_projector
 from .energy import fit_energy_regression
 from .envelope import training_envelope
 from .io import model_hash
 from .model import ROM_VERSION, NonlinearROM, RomMetadata
-from .polynomial import monomial_tables, n_cubic, n_quadratic
+from .polynomial import ModalPolynomial, monomial_tables, n_cubic, n_quadratic
 from .regression import RegressionResult, fit_nonlinear_stiffness, monomial_mask
 from .response import WingAxes, tip_response, wing_axes
 from .rotations import state_coordinates
@@ -231,7 +232,24 @@ class IdentificationSettings:
                                  (U_c(q_b) = min over it, which the FE's relaxed states realise):
                                  the basis has no spanwise modes (``n_spanwise``,
                                  ``spanwise_coupling`` are not used) and the foreshortening is
-                                 recovered by the nonlinear expansion X2, X3 (``expansion`` on)
+                                 recovered by the nonlinear expansion X2, X3 (``expansion`` on).
+                                 The training states are then those of implicit condensation:
+                                 dead loads K Phi lambda (:mod:`simulator.rom.condensation`),
+                                 whose lambda are the linear modal responses of the test loads
+                                 above; their modal loads E1 lambda are the gradient of the
+                                 condensed energy in q = P_K u.  Measured on the tapered test
+                                 wing (seed 0): energy-fit residual 3 % with these states, 26 %
+                                 with the follower test loads' states (which are not a gradient
+                                 in these coordinates)
+    condensation_sign_flip     : share of the condensation loads' lambda_j (other than the first
+                                 flap mode's) given the opposite sign, so that the amplitudes of
+                                 the higher modes are not tied to the first's (both signs of
+                                 twist and chordwise bending)
+    condensation_scale         : factor on the amplitudes lambda of the condensation loads (0.6:
+                                 on the tapered test wing, seed 0, validation set, the energy-fit
+                                 residual is 2.8 % and the worst twist error at 10 % tip
+                                 deflection 6.6 %; with 1.0 7.3 % and 18.7 %: a quartic energy
+                                 fitted to the largest dead-load states misrepresents the small)
     seed                       : random seed of the weights (identification is deterministic)
     fe_tol                     : FE Newton tolerance
     """
@@ -269,6 +287,8 @@ class IdentificationSettings:
     expansion: bool = False
     rotation_recovery: RotationRecovery = RotationRecovery.INEXTENSIBLE
     conservative: bool = False
+    condensation_sign_flip: float = 0.5
+    condensation_scale: float = 0.6
     seed: int = 0
     fe_tol: float = 1e-9
 
@@ -340,14 +360,15 @@ def _mode_tip_scale(axes: WingAxes, shape: np.ndarray, kind: str) -> float:
 
 
 def solve_fe_path(mesh: BeamMesh, fixed: np.ndarray, follower: np.ndarray, levels: np.ndarray,
-                  tol: float = 1e-9) -> list:
-    """Nonlinear FE solutions under ``level * follower`` for increasing ``levels`` (continuation).
+                  tol: float = 1e-9, dead: bool = False) -> list:
+    """Nonlinear FE solutions under ``level * follower`` for increasing ``levels`` (continuation);
+    ``dead``: the load keeps its direction instead.
 
     Returns [(level, StaticSolution), ...] for the levels reached; stops at the first level the
     FE cannot converge to (a limit point or bifurcation of that load case).
     """
     out, prev = [], None
-    load = StaticLoad(follower=np.asarray(follower, float))
+    load = StaticLoad(dead=np.asarray(follower, float)) if dead else StaticLoad(follower=np.asarray(follower, float))
     for lam in levels:
         try:
             # few cuts: a case that runs into a limit point is cut short rather than crept along
@@ -481,9 +502,11 @@ def _tip_test_loads(mesh: BeamMesh, fixed: np.ndarray, cases: np.ndarray,
 
 
 def solve_training_states(
-    mesh: BeamMesh, fixed: np.ndarray, case_loads: np.ndarray, settings: IdentificationSettings
+    mesh: BeamMesh, fixed: np.ndarray, case_loads: np.ndarray, settings: IdentificationSettings,
+    dead: bool = False,
 ) -> tuple[TrainingData, dict]:
-    """Nonlinear FE solutions of every case at every level, inside the training envelope.
+    """Nonlinear FE solutions of every case at every level, inside the training envelope
+    (follower loads, or fixed-direction loads with ``dead``).
 
     Returns (TrainingData with q / modal_force left empty (0, 0), counts of left-out states).
     """
@@ -494,7 +517,7 @@ def solve_training_states(
     U, Fext, lam_k, case_k, tip_k = [], [], [], [], []
     counts = {"dropped_samples": 0, "unreached_levels": 0, "outside_envelope": 0}
     for c, load in enumerate(case_loads):
-        path = solve_fe_path(mesh, fixed, load, levels, tol=settings.fe_tol)
+        path = solve_fe_path(mesh, fixed, load, levels, tol=settings.fe_tol, dead=dead)
         counts["unreached_levels"] += len(levels) - len(path)  # limit point of the case
         for lam, sol in path:
             tr = tip_response(axes, sol.displacement, sol.rotation)
@@ -508,7 +531,7 @@ def solve_training_states(
             except ValueError:  # bent through 90 degrees: outside what the ROM represents
                 counts["dropped_samples"] += 1
                 continue
-            Fext.append((lam * rotate_nodal_loads(sol.rotation, load)).ravel())
+            Fext.append((lam * (load if dead else rotate_nodal_loads(sol.rotation, load))).ravel())
             lam_k.append(lam)
             case_k.append(c)
             tip_k.append(tr.deflection / L)
@@ -548,7 +571,9 @@ def fit_rom(
                         n_spanwise=0 if settings.conservative else settings.n_spanwise,
                         spanwise_fields=fields, n_static=settings.n_static_corrections,
                         static_loads=data.static_loads, mode_set=settings.mode_set)
-    Q = basis.project(U)
+    # the conservative ROM's coordinates are the K-projection (condensation, :mod:`.condensation`)
+    projector = stiffness_projector(basis, K) if settings.conservative else basis.projector
+    Q = U @ projector.T
     Fm = data.nodal_load @ basis.shapes
     E1 = basis.stiffness
     B = Fm - Q @ E1.T
@@ -576,8 +601,15 @@ def fit_rom(
     bend_idx = [i for i, k in enumerate(basis.kinds) if k != "spanwise" and i not in linear_rows]
     mask = monomial_mask(basis.n, static_idx) if static_idx else None
     if settings.conservative:
+        X2, X3 = _expansion(mesh, fixed, Q, U, basis, mask, settings.tikhonov)
         # condensed energy of the bending/torsion coordinates; static corrections (other than
-        # "full") are residual flexibility in it
+        # "full") are residual flexibility in it.  The modal loads conjugate to q through the
+        # displacement map u(q) = Phi q + X(q): J(q)^T f (follower_modal_load)
+        tn = monomial_tables(basis.n)
+        kin = NonlinearROM.build(basis.shapes, projector, basis.mass, E1, np.zeros((basis.n, tn.n_quad)),
+                                 np.zeros((basis.n, tn.n_cubic)), fixed, mesh.nodes, None, X2, X3,
+                                 _span_axis(mesh, settings))  # the kinematics only
+        Fm = conjugate_modal_forces(kin, Q, data.nodal_load)
         reg = fit_energy_regression(Q, Fm, E1, span_idx, static_idx,
                                     settings.sample_weighting is SampleWeighting.RELATIVE,
                                     settings.tikhonov)
@@ -600,14 +632,9 @@ def fit_rom(
         reg_f = fit_nonlinear_stiffness(Q, B[:, fit_idx], tikhonov=settings.tikhonov, weights=weights,
                                         include=mask, labels=basis.labels)
         reg = _merge_regressions(basis.n, B, fit_idx, reg_f, [], None)
-    X2 = X3 = None
-    if settings.expansion or settings.conservative:
-        exp_fit = fit_nonlinear_stiffness(Q, U - Q @ basis.shapes.T, tikhonov=settings.tikhonov,
-                                          include=mask)
-        X2, X3 = exp_fit.E2, exp_fit.E3
-        rot_rows = (np.arange(mesh.n_dof) % 6) >= 3
-        X2[fixed], X3[fixed] = 0.0, 0.0
-        X2[rot_rows], X3[rot_rows] = 0.0, 0.0  # rotations come from the kinematic map
+    if not settings.conservative:
+        X2, X3 = (_expansion(mesh, fixed, Q, U, basis, mask, settings.tikhonov)
+                  if settings.expansion else (None, None))
     meta = RomMetadata(
         model_hash=model_hash(mesh, fixed),
         settings=settings.to_json(),
@@ -617,10 +644,22 @@ def fit_rom(
         labels=basis.labels,
         conservative=settings.conservative,
     )
-    rom = NonlinearROM.build(basis.shapes, basis.projector, basis.mass, E1, reg.E2, reg.E3, fixed,
+    rom = NonlinearROM.build(basis.shapes, projector, basis.mass, E1, reg.E2, reg.E3, fixed,
                              mesh.nodes, meta, X2, X3, _span_axis(mesh, settings),
                              training_envelope(Q))
     return rom, basis, reg, dataclasses.replace(data, q=Q, modal_force=Fm)
+
+
+def _expansion(mesh: BeamMesh, fixed: np.ndarray, Q: np.ndarray, U: np.ndarray, basis: RomBasis,
+               mask: np.ndarray | None, tikhonov: float) -> tuple[np.ndarray, np.ndarray]:
+    """The nonlinear displacement expansion (X2, X3) of the translations outside the basis,
+    fitted on the training states (U - Q Phi^T; rotations come from the kinematic map)."""
+    exp_fit = fit_nonlinear_stiffness(Q, U - Q @ basis.shapes.T, tikhonov=tikhonov, include=mask)
+    X2, X3 = exp_fit.E2, exp_fit.E3
+    rot_rows = (np.arange(mesh.n_dof) % 6) >= 3
+    X2[fixed], X3[fixed] = 0.0, 0.0
+    X2[rot_rows], X3[rot_rows] = 0.0, 0.0
+    return X2, X3
 
 
 def identify_rom(
@@ -655,9 +694,13 @@ def identify_rom(
     # residual-flexibility corrections are not identified: the test loads perturb the modes only
     load_basis = modes if static_loads is not None and settings.static_coupling is Coupling.RESIDUAL else linear
     case_loads = generate_load_cases(mesh, fixed, aero_load, settings, load_basis, M)
+    if settings.conservative:  # implicit condensation: dead loads K Phi lambda
+        case_loads = condensation_loads(K, linear, settings.condensation_scale * case_loads,
+                                        settings.condensation_sign_flip,
+                                        np.random.default_rng([settings.seed, 2]), fixed)
     timings["loads_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()
-    data, counts = solve_training_states(mesh, fixed, case_loads, settings)
+    data, counts = solve_training_states(mesh, fixed, case_loads, settings, dead=settings.conservative)
     data = dataclasses.replace(data, static_loads=static_loads)
     timings["fe_s"] = time.perf_counter() - t1
     t2 = time.perf_counter()

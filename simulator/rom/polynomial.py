@@ -251,6 +251,19 @@ class ModalPolynomial:
         zt[1:] = z[: n + nq]
         return self._coef @ z, (self._tcoef @ zt).reshape(self.n_out, n)
 
+    def transpose_product(self, q: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(J(q)^T g (n,), d(J(q)^T g)/dq (n, n)) for a fixed g (n_out,), J = dF/dq: the
+        gradient and Hessian of the scalar g . F(q) (the generalised force of loads g through a
+        nonlinear displacement map F, and its load stiffness)."""
+        n = self.n
+        q = np.asarray(q, float)
+        nq = n * (n + 1) // 2
+        Tg = np.asarray(g, float) @ self._tcoef.reshape(self.n_out, n * (1 + n + nq))
+        Tg = Tg.reshape(n, 1 + n + nq)  # J^T g = Tg @ [1, q, m2]
+        m2, _ = monomials(q)
+        dm2 = np.einsum("mjr,r->mj", self.tables.quad_deriv, q)  # d m2 / dq (n_quad, n)
+        return Tg[:, 0] + Tg[:, 1 : 1 + n] @ q + Tg[:, 1 + n :] @ m2, Tg[:, 1 : 1 + n] + Tg[:, 1 + n :] @ dm2
+
     def full_tensors(self) -> tuple[np.ndarray, np.ndarray]:
         """Symmetric full tensors (E2_ijl (n_out,n,n), E3_ijlp (n_out,n,n,n)) with the same F(q)."""
         return unique_to_full(self.E2, self.E3)

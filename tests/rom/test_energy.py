@@ -162,3 +162,103 @@ def test_the_conservative_flag_is_saved_and_a_version_3_file_reads_as_non_conser
     old = load_rom(tmp_path / "v3.npz")
     assert not old.is_conservative
     np.testing.assert_array_equal(old.E3, rom.E3)
+
+
+# ---- the conservative ROM of the tapered test wing --------------------------------------------
+@pytest.fixture(scope="module")
+def tapered_conservative():
+    """(wing, Identification) of the conservative ROM of the tapered test wing (tests/rom/wings.py)
+    with its strip-theory test loads, default settings otherwise."""
+    from simulator.rom.identify import IdentificationSettings, identify_rom
+
+    from .strip_aero import strip_theory_load
+    from .wings import tapered_wing
+
+    w = tapered_wing()
+    return w, identify_rom(w.mesh, w.fixed, strip_theory_load(w.mesh, w.chord),
+                           IdentificationSettings(conservative=True))
+
+
+def test_identified_rom_is_conservative(tapered_conservative):
+    """The identified ROM says it is conservative; about training states its tangent is
+    symmetric to rounding, the energy's finite-difference gradient is the internal force, and
+    the work around closed loops through the training states is zero to rounding."""
+    _, ident = tapered_conservative
+    rom = ident.rom
+    assert rom.is_conservative
+    Q = ident.data.q
+    scale = np.abs(Q).max(axis=0)
+    rng = np.random.default_rng(0)
+    for k in range(0, len(Q), max(1, len(Q) // 6)):
+        q = Q[k]
+        T = rom.tangent(q)
+        assert np.abs(T - T.T).max() <= 1e-12 * np.abs(T).max()
+        h = 1e-6 * np.maximum(scale, 1e-12)
+        grad = np.array([(rom.strain_energy(q + h[j] * e) - rom.strain_energy(q - h[j] * e)) / (2 * h[j])
+                         for j, e in enumerate(np.eye(rom.n_modes))])
+        F = rom.internal_force(q)
+        np.testing.assert_allclose(grad, F, rtol=0, atol=1e-6 * np.abs(F).max())
+        w, total = loop_work(rom.internal_force, q, 0.3 * scale * rng.uniform(-1, 1, q.size),
+                             0.3 * scale * rng.uniform(-1, 1, q.size))
+        assert abs(w) < 1e-10 * total
+
+
+def test_conjugate_modal_load_is_the_virtual_work_of_the_loads(tapered_conservative):
+    """Reference: the virtual work of nodal dead loads through the ROM's kinematics, evaluated
+    by finite differences -- forces f . du_t (u_t(q) the recovered translations) and moments
+    m . omega, omega the spatial spin vee(log(R(q + dq) R(q)^T)) of each section.  Central
+    differences, step 1e-6 of the state: agreement to 1e-6 relative."""
+    from simulator.rom.model import conjugate_modal_load
+    from simulator.rom.rotations import rotation_vector
+
+    w, ident = tapered_conservative
+    rom = ident.rom
+    q = ident.data.q[len(ident.data.q) // 2]
+    rng = np.random.default_rng(1)
+    f = rng.normal(size=(rom.n_nodes, 6))
+    f[0] = 0.0
+    F = conjugate_modal_load(rom, dead=f)(q)[0]
+    h = 1e-6 * max(1.0, float(np.abs(q).max()))
+    R0 = rom.rotations(q)
+    ref = np.empty(rom.n_modes)
+    for k in range(rom.n_modes):
+        dq = np.zeros(rom.n_modes)
+        dq[k] = h
+        du = (rom.recover(q + dq)[:, :3] - rom.recover(q - dq)[:, :3]) / (2 * h)
+        spin = (rotation_vector(rom.rotations(q + dq) @ np.swapaxes(R0, 1, 2))
+                - rotation_vector(rom.rotations(q - dq) @ np.swapaxes(R0, 1, 2))) / (2 * h)
+        ref[k] = np.sum(f[:, :3] * du) + np.sum(f[:, 3:] * spin)
+    np.testing.assert_allclose(F, ref, rtol=0, atol=1e-6 * np.abs(ref).max())
+
+
+def _held_out_errors(w, rom, names, fraction):
+    from simulator.rom.validation import compare_static, scale_to_tip_deflection
+
+    from .strip_aero import VALIDATION_LOADS, span_load
+
+    out = {}
+    for name in names:
+        load = span_load(w.mesh, chord=w.chord, **VALIDATION_LOADS[name])
+        out[name] = compare_static(w.mesh, w.fixed, rom, scale_to_tip_deflection(w.mesh, w.fixed, load, fraction))
+    return out
+
+
+ORIGINAL = ("elliptic lift + tip force", "uniform lift + tip force")
+
+
+def test_held_out_tip_deflection_at_10_percent_within_2_percent(tapered_conservative):
+    """Reference: the FE static solution under the same follower loads (two held-out validation
+    loads scaled by the FE to 10 % tip deflection).  Specification 2 % on the tip deflection."""
+    w, ident = tapered_conservative
+    for name, c in _held_out_errors(w, ident.rom, ORIGINAL, 0.1).items():
+        assert c.rel_error[0] < 0.02, (name, np.round(100 * c.rel_error, 2))
+
+
+@pytest.mark.xfail(strict=True, reason="known shortfall: the conservative ROM's tip twist is 5-7 % "
+                   "off at 10 % tip deflection (benchmarks/rom_vs_fe.py --conservative --seeds 5)")
+def test_held_out_twist_and_foreshortening_at_10_percent_within_2_percent(tapered_conservative):
+    """As above, all three tip measures to the 2 % specification."""
+    w, ident = tapered_conservative
+    bad = {name: np.round(100 * c.rel_error, 2)
+           for name, c in _held_out_errors(w, ident.rom, ORIGINAL, 0.1).items() if np.any(c.rel_error >= 0.02)}
+    assert not bad, bad
