@@ -58,10 +58,12 @@ class OnsetSettings:
     FMU's table and the bisection's bracket); n_table: table speeds across it (>= 3); rel_tol:
     the bisection's speed tolerance (fraction); duration [s], dt [s], skip [s]: each free
     response's length, output interval and the start left out of the identification;
-    perturbation [rad/s]: its initial pitch rate; output: the FMU output identified; rtol: the
-    matrix pencil's singular-value threshold; above_duration [s], above_perturbation
-    [rad/s]: the run above the onset (at the window's upper end); saturation: the envelope's growth
-    ratio (last third over first) under which it is a limit cycle."""
+    perturbation [rad/s]: its initial pitch rate (small: the identification is of the motion
+    about the trim, before a nonlinear model saturates); output: the FMU output identified;
+    rtol: the matrix pencil's singular-value threshold; above_duration [s],
+    above_perturbation [rad/s]: the run above the onset (at the window's upper end);
+    saturation: the envelope's growth ratio (last third over first) under which it is a limit
+    cycle."""
 
     window: float = 0.1
     n_table: int = 9
@@ -69,7 +71,7 @@ class OnsetSettings:
     duration: float = 12.0
     dt: float = 0.02
     skip: float = 1.0
-    perturbation: float = 0.01
+    perturbation: float = 1e-4
     output: str = "pitch_rate"
     rtol: float = 1e-5
     above_duration: float = 30.0

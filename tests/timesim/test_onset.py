@@ -60,12 +60,14 @@ def test_envelope_classification_of_analytic_motions():
 
 @pytest.mark.slow
 def test_onset_of_both_integrated_cases(flying_wing):
-    """The full bisection of both integrated cases (ROM identification for the nonlinear one)."""
+    """The full bisection of both integrated cases (ROM identification for the nonlinear one);
+    the damping check also on the nonlinear case, whose small initial perturbation keeps the
+    identified motion on the tangent model the eigenvalues are of."""
     model, _ = flying_wing
     onsets = onset_study(model, StudySettings(speed_min=24.0, speed_max=36.0, n_speeds=7))
     for case, o in onsets.items():
         assert abs(o.rel_diff) < 0.02, case
         assert abs(o.freq_rel_diff) < 0.03, case
         assert o.above.kind in ("divergence", "limit cycle")
-    for d in onsets[Case.LINEAR_INTEGRATED].damping:
-        assert abs(d["diff"]) < 0.005, d
+        for d in o.damping:        # the nonlinear case's too: a small perturbation, the tangent model
+            assert abs(d["diff"]) < 0.005, (case, d)
