@@ -1,4 +1,4 @@
-"""The nonlinear remainder of the time-domain flight model about a trim (step 5).
+"""The nonlinear remainder of the time-domain flight model about a trim.
 
 The linear model of :mod:`~simulator.timesim.model` is ``M xi'' + C xi' + K xi = f_A + f_u``
 about the trim (K = K_t + K_L).  The nonlinear model adds the generalised load ``r(xi)``, zero
@@ -57,15 +57,17 @@ surge and heave loads are ``R(theta) [s0, h0]``; the linear model holds their fi
 axes but turns in the body axes: on the elastic equations it is ``sin(a) g_x - cos(a) g_z`` at
 the attitude ``a = alpha + theta``, and the remainder is its part beyond first order.
 
-Neglected (sizes on the flying wing at 30 m/s): the change of the linearised air loads with
-large attitude (the DLM forces are turned with the body only to first order: a product
-``theta * delta f_A``, below 1 % of the perturbation loads for theta < 0.1 rad); quadratic
-inertial terms (``theta'^2`` times the cg offset of the deformed shape, the Coriolis coupling
-of the elastic velocities with the pitch rate: the pitch rate of the short period is
-< 0.2 rad/s at the amplitudes of the onset tests, the centrifugal load ``theta'^2 x`` of a
-2.4 m semispan at that rate under 0.01 g); the change of the mass matrix with the elastic
-deformation (the kinetic energy is that of the trimmed shape) and the nonlinear recovery of the
-outputs (tip deflection and twist are linear in the coordinates).
+Neglected (sizes on the flying wing at 30 m/s): the rotation of the perturbation air loads
+with the attitude (the linearised DLM and load terms act along the trim's axes: a product
+``theta * delta f_A``, a fraction theta of the perturbation loads, 2 % at the 0.02 rad of the
+onset tests), and the aerodynamics' own nonlinearity at large incidence (the Roger model is
+linear about the trim); quadratic inertial terms (``theta'^2`` times the cg offset of the
+deformed shape, the Coriolis coupling of the elastic velocities with the pitch rate, the
+rotation of the inertial coupling of pitch and translation: at the pitch rates of the onset
+tests, below 0.2 rad/s, the centrifugal acceleration ``theta'^2 y`` at the 2.4 m wing tip is
+under 0.01 g); the change of the mass matrix with the elastic deformation (the kinetic energy
+is that of the trimmed shape) and the nonlinear recovery of the outputs (tip deflection and
+twist are linear in the coordinates).
 """
 
 from __future__ import annotations

@@ -11,12 +11,15 @@ of steps gives bit-identical values at the shared points where the inputs have t
 breakpoints (a co-simulation input set at a communication point is a breakpoint there).
 
 Error control.  Each step is ETDRK4 (:mod:`~simulator.timesim.exponential`): the linear part
-and the inputs are exact, the truncation error comes from the remainder alone and is of order
-``(h / tau)^4`` per unit time, tau the time scale on which the remainder's load changes --
-at most the period of the fastest elastic coordinate the remainder couples.  The default step
-is that period over ``steps_per_period`` (16: the tests find a relative error below 1e-6 at the
-trajectory amplitudes of a 30 %-semispan wing deflection and the order 4 against DOP853 with
-rtol 1e-12; the time scale of the linear part does not limit h, the exponential is exact).
+and the inputs are exact, the truncation error comes from the remainder alone, of order
+``h^4`` (times the fourth time derivative of the remainder's load, whose time scale is at most
+the period of the fastest elastic root).  The default step is that shortest period over
+``STEPS_PER_PERIOD`` = 2, rounded down to 1, 2 or 5 times a power of ten (10 ms on the flying
+wing, whose fastest elastic root is 40 Hz): against DOP853 (rtol 1e-12) the error of a
+4 %-semispan bending swing with a 0.2 rad/s pitch rate over 1 s is 2.4e-5 of the response at
+10 ms, 8e-7 at 5 ms, 5e-8 at 2.5 ms (order 4; tests/timesim/test_nonlinear_integrator.py).
+The step is fixed: a motion far from the trim (a larger, stiffer remainder) needs a smaller
+one, given by ``step``.
 
 As for the linear simulation (:mod:`~simulator.timesim.simulation`), the stored state is the
 left limit ``x(t-)``, inputs are perturbations from the trim, and the outputs are the linear
@@ -38,7 +41,7 @@ from .simulation import Simulation
 __all__ = ["NonlinearTimeModel", "nonlinear_time_model", "remainder_of", "exact_structure", "NonlinearSimulationState", "NonlinearSimulation",
            "simulation", "default_step"]
 
-STEPS_PER_PERIOD = 4
+STEPS_PER_PERIOD = 2
 
 
 @dataclass(frozen=True)
@@ -133,9 +136,8 @@ class NonlinearSimulationState:
 
 class NonlinearSimulation:
     """The nonlinear model integrated from ``start_time`` [s] and ``x0`` (nx,) (zeros: the trim)
-    on the grid of step ``step`` [s] (None: :func:`default_step` of the fastest elastic root
-    that the remainder couples is the linear model's fastest oscillatory root); the interface
-    of :class:`~simulator.timesim.simulation.Simulation`."""
+    on the grid of step ``step`` [s] (None: :func:`default_step`); the interface of
+    :class:`~simulator.timesim.simulation.Simulation`."""
 
     def __init__(self, model: NonlinearTimeModel, hold: Hold = Hold.ZERO_ORDER, start_time: float = 0.0,
                  x0: np.ndarray | None = None, step: float | None = None):
@@ -262,7 +264,8 @@ class NonlinearSimulation:
 
     def state(self) -> np.ndarray:
         """(nx,) x(t+) at the current time."""
-        return self._state_now() + self._jump(self.time)
+        x = self._state_now()
+        return x.copy() if self._quiet(self.time) else x + self._jump(self.time)
 
     def outputs(self) -> np.ndarray:
         """(ny,) outputs at the current time (right limit)."""

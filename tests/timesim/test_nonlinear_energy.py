@@ -1,10 +1,10 @@
-"""Energy conservation of the nonlinear time integration (the issue's energy test).
+"""Energy conservation of the nonlinear time integration.
 
 Reference: the mechanical energy ``T + U`` is an exact invariant of an undamped structure in
 vacuo whose internal force is the gradient of a strain energy U; with the spanwise coordinates
 condensed by ``dU/ds = 0`` the condensed energy ``U(q_b, s(q_b))`` is that invariant for the
 kept coordinates.  Tolerance 1e-4 of the energy over 100 periods of the first bending mode (the
-issue's).
+requirement; measured 1.2e-5 at 64 steps per period, 3.7e-4 at 32).
 
 * a conservative polynomial ROM built from an analytic quartic energy (two bending coordinates
   and one spanwise coordinate, Duffing-type: the spanwise coordinate softens what the bending's

@@ -1,0 +1,144 @@
+"""Speed of the nonlinear time-domain flying wing: FlexWing.fmu through fmpy against the direct
+Python simulation at the same communication steps.
+
+The nonlinear integrated case (wing ROMs, large pitch attitude; :mod:`simulator.timesim.
+nonlinear`) near its body-freedom-flutter onset (30 m/s, sea level) flies free after an
+initial pitch rate, its outputs read at every communication step.  The FMU is stepped through
+fmpy's FMI 2.0 co-simulation interface (doStep, then getReal of every output); the direct run
+is :func:`simulator.timesim.nonlinear_simulation.simulation` on the FMU's own tables (set_inputs,
+advance, outputs).  Each is run ``--repeats`` times and the fastest run counts (the machine may
+be shared); wall-clock and process time are both reported.
+
+    real_time_factor    simulated seconds per wall-clock second through the FMU
+    fmu_overhead_ratio  the FMU's time over the direct simulation's
+    steps_per_s         communication steps per wall-clock second through the FMU
+
+Usage: ``python benchmarks/realtime.py [--json] [--fmu FlexWing.fmu] [--step 0.01]
+[--duration 10] [--speed 30]``; without ``--fmu`` the FMU is built first (identifies the wing
+ROM: a few minutes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _build(out: Path) -> Path:
+    from fmu.build import FmuSettings, build_fmu
+    from simulator.stability.cases import Case
+
+    return build_fmu(FmuSettings(speeds=(28.0, 30.0, 32.0), cases=(Case.NONLINEAR_INTEGRATED,),
+                                 default_speed=30.0), out)
+
+
+def _clocks():
+    return time.perf_counter(), time.process_time()
+
+
+def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps):
+    from fmpy.fmi2 import FMU2Slave
+
+    vr = {v.name: v.valueReference for v in description.modelVariables}
+    outputs = [vr[v.name] for v in description.modelVariables if v.causality == "output"]
+    fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
+                    modelIdentifier=description.coSimulation.modelIdentifier, instanceName="realtime")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr["airspeed"], vr["initial_pitch_rate"]], [speed, pitch_rate])
+    fmu.setBoolean([vr["nonlinear"], vr["rigid_body"]], [True, True])
+    fmu.exitInitializationMode()
+    y = np.empty((n_steps, len(outputs)))
+    w0, p0 = _clocks()
+    t = 0.0
+    for k in range(n_steps):
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        t = (k + 1) * step
+        y[k] = fmu.getReal(outputs)
+    w1, p1 = _clocks()
+    fmu.terminate()
+    fmu.freeInstance()
+    names = [v.name for v in description.modelVariables if v.causality == "output"]
+    return w1 - w0, p1 - p0, y, names
+
+
+def _direct_run(unzipped, speed, pitch_rate, step, n_steps):
+    from simulator.timesim.model import interpolate_data, time_model
+    from simulator.timesim.nonlinear_simulation import NonlinearSimulation, simulation
+    from simulator.timesim.tables_io import load_tables
+
+    resources = Path(unzipped) / "resources"
+    config = json.loads((resources / "flexwing_fmu.json").read_text())
+    tables, _ = load_tables(resources / config["tables"]["nonlinear_integrated"]["0"])
+    speeds = [d.speed for d in tables]
+    i = int(np.clip(np.searchsorted(speeds, speed), 1, len(speeds) - 1))
+    data = tables[speeds.index(speed)] if speed in speeds else interpolate_data(tables[i - 1], tables[i], speed)
+    model = time_model(data)
+    sim = simulation(model, x0=model.velocity_state("pitch", pitch_rate))
+    assert isinstance(sim, NonlinearSimulation)
+    y = np.empty((n_steps, len(model.output_names)))
+    w0, p0 = _clocks()
+    for k in range(n_steps):
+        sim.set_inputs(0.0, 0.0, 0.0)
+        sim.advance((k + 1) * step)
+        y[k] = sim.outputs()
+    w1, p1 = _clocks()
+    return w1 - w0, p1 - p0, y, list(model.output_names), sim.h
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    ap.add_argument("--fmu", type=Path, help="a built FlexWing.fmu with the nonlinear integrated case")
+    ap.add_argument("--step", type=float, default=0.01, help="communication step [s] (default 0.01)")
+    ap.add_argument("--duration", type=float, default=10.0, help="simulated time [s] (default 10)")
+    ap.add_argument("--speed", type=float, default=30.0, help="airspeed [m/s] (default 30)")
+    ap.add_argument("--pitch-rate", type=float, default=0.02, help="initial pitch rate [rad/s]")
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args(argv)
+    from fmpy import extract, read_model_description
+
+    with tempfile.TemporaryDirectory(prefix="flexwing_realtime_") as tmp:
+        path = args.fmu if args.fmu is not None else _build(Path(tmp))
+        description = read_model_description(str(path))
+        unzipped = extract(str(path), unzipdir=str(Path(tmp) / "unzipped"))
+        n = int(round(args.duration / args.step))
+        fmu_best = direct_best = None
+        for _ in range(args.repeats):
+            f = _fmu_run(description, unzipped, args.speed, args.pitch_rate, args.step, n)
+            d = _direct_run(unzipped, args.speed, args.pitch_rate, args.step, n)
+            fmu_best = f if fmu_best is None or f[0] < fmu_best[0] else fmu_best
+            direct_best = d if direct_best is None or d[0] < direct_best[0] else direct_best
+    fw, fp, fy, fnames = fmu_best
+    dw, dp, dy, dnames, h = direct_best
+    cols = [dnames.index(name) for name in fnames]
+    scale = np.maximum(np.abs(dy[:, cols]).max(axis=0), 1e-12)
+    difference = float((np.abs(fy - dy[:, cols]) / scale).max())
+    simulated = n * args.step
+    out = {"real_time_factor": simulated / fw, "fmu_overhead_ratio": fw / dw, "steps_per_s": n / fw,
+           "real_time_factor_process": simulated / fp, "fmu_overhead_ratio_process": fp / dp,
+           "direct_real_time_factor": simulated / dw, "communication_step_s": args.step,
+           "internal_step_s": h, "simulated_s": simulated, "speed_m_s": args.speed,
+           "max_output_difference": difference}
+    if args.json:
+        print(json.dumps(out, indent=1))
+    else:
+        print(f"nonlinear integrated flying wing at {args.speed:g} m/s, {simulated:g} s simulated, "
+              f"communication step {args.step:g} s, internal step {h:g} s")
+        print(f"  through the FMU (fmpy): real-time factor {out['real_time_factor']:.1f} "
+              f"(process time {out['real_time_factor_process']:.1f}), {out['steps_per_s']:.0f} steps/s")
+        print(f"  direct Python:          real-time factor {out['direct_real_time_factor']:.1f}")
+        print(f"  FMU overhead ratio {out['fmu_overhead_ratio']:.3f} (process time "
+              f"{out['fmu_overhead_ratio_process']:.3f}); outputs differ by {difference:.1e} of their range")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
