@@ -1,10 +1,14 @@
-"""The main job, ``flexwing run``: the analysis chain of the seed paper on one model, as far as it
-is built, with a JSON summary of every figure it produces.
+"""The main job, ``flexwing run``: the analysis chain of the seed paper on one model or
+scenario, with a JSON summary of every figure it produces.
 
 Stages: mass properties; free-free (unreduced and CMS) and clamped-wing frequencies; the
 nonlinear ROM of the right wing (identified, or reused from the output folder when it was
 identified from the same model); the 1 g static deformation of the aircraft held at its centre,
-by the full nonlinear FE, by the CMS assembly with the wing ROMs, and linearly.
+by the full nonlinear FE, by the CMS assembly with the wing ROMs, and linearly; then the
+stability study with its plots (:mod:`simulator.stability.study`; the preload study of a
+preload scenario) and the time-domain runs, recorded (:mod:`simulator.time_runs`).  Without a
+scenario the job is the built-in flying wing's body-freedom-flutter study
+(``scenarios/bff_study.toml`` states it).
 """
 
 from __future__ import annotations
@@ -352,7 +356,8 @@ def _study(job: Job, out: Path, rom: NonlinearROM, progress: Progress) -> dict:
         result["time_runs"] = [
             record_run(r, tm, job.time, settings.altitude, settings.linearisation, settings.elastic_axes,
                        geometry, out, job.name, job.model.digest,
-                       sweep_root_locus(study.results[r.case]) if study and r.case in study.results else None,
+                       sweep_root_locus(study.results[r.case], r.onset_frequency)
+                       if study and r.case in study.results else None,
                        progress)
             for r in plan_runs(job.time, onsets)]
     return result

@@ -39,6 +39,7 @@ __all__ = ["TimeRun", "plan_runs", "sweep_root_locus", "record_run"]
 
 OSCILLATORY_RAD_S = 0.5     # roots with |Im| above this count as oscillatory (the growth rate reported)
 ONSET_BAND = 0.25           # the onset branch's root: the least damped within this of the onset frequency
+LOCUS_FOCUS = 4.0           # a run's root locus: the branches up to this times the onset frequency
 
 
 class NoOnsetError(RuntimeError):
@@ -73,10 +74,14 @@ def plan_runs(runs: TimeRuns, onsets: dict[Case, tuple[float, float] | None]) ->
     return out
 
 
-def sweep_root_locus(result: StabilityResult) -> RootLocus:
-    """The structural branches of a sweep (the upper member of each conjugate pair)."""
+def sweep_root_locus(result: StabilityResult, onset_frequency: float | None = None) -> RootLocus:
+    """The structural branches of a sweep (the upper member of each conjugate pair); with an
+    ``onset_frequency`` [rad/s], those whose frequency at the first speed is at most
+    ``LOCUS_FOCUS`` times it (the crossing and the branches it meets, drawn large enough to
+    see)."""
     sw = result.sweep
-    keep = [j for j in range(sw.n_branches) if sw.structural[j] and sw.eigenvalues[0, j].imag >= 0.0]
+    top = np.inf if onset_frequency is None else LOCUS_FOCUS * onset_frequency
+    keep = [j for j in range(sw.n_branches) if sw.structural[j] and 0.0 <= sw.eigenvalues[0, j].imag <= top]
     return RootLocus(sw.velocities, sw.eigenvalues[:, keep], tuple(result.names[j] for j in keep))
 
 
