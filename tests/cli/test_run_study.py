@@ -36,7 +36,7 @@ from simulator.run import report, run
 from simulator.scenario import load_scenario
 from simulator.stability.cases import Case
 
-from .run_support import cache, env, out_folder, rerun, resimulate, short_scenario  # noqa: F401 (fixtures)
+from .run_support import SCENARIOS, cache, env, out_folder, rerun, resimulate, short_scenario  # noqa: F401
 
 SUMMARY_KEYS = {"model", "mass", "modes", "rom", "one_g_held_at_centre", "job", "elapsed_s"}
 
@@ -155,3 +155,25 @@ def test_screenshot_of_a_run_shows_the_aircraft_and_the_plots(runs, tmp_path):
     aircraft = _colour(image, SURFACE_RGBA)
     assert aircraft[:, :split].sum() > 0.01 * h * w and aircraft[:, split:].sum() < 0.1 * aircraft.sum()
     assert _colour(image[:, split:], PLOT_RGBA[0], tol=50).sum() > 100                 # a drawn series
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ('schema_version = 1\nname = "x"\n[time]\nspeeds_m_s = [25.0]\nduration_s = -1.0\n',
+     "time.duration_s: -1.0 is outside the allowed range (0, 600]"),
+    ('schema_version = 1\nname = "x"\n[time]\ncases = ["linear_integrated"]\nonset_factors = [1.05]\n',
+     "time.cases[0]: linear_integrated: onset_factors place the runs relative to the flutter onset"),
+    ('schema_version = 1\nname = "x"\nmodel = "../simulator/model/data/goland_wing.toml"\n'
+     '[time]\nspeeds_m_s = [100.0]\n',
+     "time: the time-domain runs need a free aircraft"),
+])
+def test_bad_scenario_refused_before_any_computation(tmp_path, capsys, text, fragment):
+    """``flexwing run`` on a bad scenario: exit status 2, one line naming the file and the
+    field, no output folder."""
+    from simulator.cli import main
+
+    path = tmp_path / "bad.toml"
+    path.write_text(text.replace("../simulator", str(SCENARIOS.parent / "simulator")))
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"flexwing: error: {path}: ") and fragment in err[0], err
+    assert not (tmp_path / "out").exists()
