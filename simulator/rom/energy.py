@@ -12,28 +12,28 @@ force monomials of :mod:`simulator.rom.polynomial`: unique index tuples j <= l <
 lexicographic, cubic then quartic.
 
 Identification (:func:`fit_strain_energy`): least squares of the gradient of U against the
-nonlinear part of the modal restoring force of the FE training states, B_k = F_k - E1 q_k (the
-same samples as the regression of Eq. 6, :func:`simulator.rom.identify.fit_rom`), in the energy
-norm: equation i is weighted by 1 / sqrt(E1_ii), so a residual counts as the displacement error
-it causes times the stiffness it acts on, and the stiff spanwise equations are neither drowned nor
-dominant by their units; each sample by 1 / sqrt(F_k^T E1^-1 F_k) (its own load's energy norm),
-so that moderate states count as much as the largest.  The unknowns are n_cubic + n_quartic of
-the coordinates that carry nonlinear terms instead of n (n_quad + n_cubic) for a general cubic.
+nonlinear part of the modal forces of FE training states, B_k = F_k - E1 q_k, in the energy
+norm: equation i is weighted by 1 / sqrt(E1_ii), each sample by the inverse energy norm of its
+own modal load, so that moderate states count as much as the largest.  The data must be a
+gradient: :mod:`simulator.rom.condensation` provides them (implicit condensation, dead loads
+K Phi lambda; measured on the tapered test wing, seed 0, the weighted energy-fit residual is
+2.8-3 % with them against 26 % with the follower test loads of the regression, whose states are
+not a gradient in the ROM's coordinates).  The unknowns are n_cubic + n_quartic of the
+coordinates that carry nonlinear terms instead of n (n_quad + n_cubic) for a general cubic
+(1287 against 3872 for eleven bending/torsion coordinates).
 
-Which coordinates enter the energy (:func:`energy_monomial_mask`):
-
-* bending and torsion coordinates q_b (the linear modes): every cubic and quartic monomial;
-* spanwise (foreshortening) coordinates q_s: KEPT as coordinates, not condensed.  They enter the
-  energy through E1 (1/2 q_s^T E1_ss q_s and the E1_sb coupling) and through the cubic monomials
-  q_s q_j q_l (one spanwise, two bending coordinates) only -- the structure of a beam's membrane
-  energy EA/2 (u' + w'^2/2)^2 = EA/2 u'^2 + EA/2 u' w'^2 + EA/8 w'^4.  Their equations
-  E1_ss q_s + E1_sb q_b + C_s m2(q_b) = F_s make q_s follow the bending (on the FE's relaxed
-  manifold, the training states, q_s is the foreshortening) and stretch under spanwise load, and
-  the same coefficients C_s give the bending equations the tension stiffening 2 q_s C_s dm2/dq_b:
-  the spanwise equations, where they are well determined, fix the membrane coupling of the
-  bending equations, which a slaved regression leaves out of the bending equations altogether.
-* static-correction coordinates with residual coupling (residual flexibility): linear only, in
-  every equation including their own (no monomial contains them), as in the regression.
+The spanwise (foreshortening) coordinates are CONDENSED: U_c(q_b) = min of the FE strain energy
+over the displacements with the bending/torsion coordinates q_b, which the condensation states
+realise (the axial field relaxes freely in the FE), so the conservative ROM's basis has no
+spanwise modes and the foreshortening is recovered by the nonlinear displacement expansion
+u = Phi q + X2 m2 + X3 m3 (whose Jacobian carries the loads' work on it, e.g. of a follower lift
+tilted inboard).  Measured alternatives on the tapered test wing (seed 0): spanwise coordinates
+kept in the energy with free q_s q_j q_l terms, fit residual 0.91 (the large terms E1_ss q_s and
+the membrane coupling must cancel to the bending forces' size); kept and measured from a fitted
+foreshortening, 1/2 (q_s - h(q_b))^T E1_ss (q_s - h(q_b)) with h quadratic, bending-equation
+residuals 0.5-7 (the quartic part of the foreshortening that a quadratic h misses, times E1_ss).
+Static-correction coordinates with residual coupling (residual flexibility) stay linear, in
+every equation including their own (no monomial contains them), as in the regression.
 """
 
 from __future__ import annotations
@@ -228,93 +228,31 @@ def strain_energy_value(E1: np.ndarray, energy: np.ndarray, q: np.ndarray) -> np
     return 0.5 * np.einsum("...i,ij,...j->...", q, E1, q) + energy_monomials(q) @ np.asarray(energy, float)
 
 
-def spanwise_penalty_energy(E1: np.ndarray, H: np.ndarray, bend: np.ndarray, span: np.ndarray) -> np.ndarray:
-    """Energy coefficients (n_cubic + n_quartic,) of the spanwise coordinates measured from the
-    foreshortening h(q_b) = H m2(q_b) (H : (n_s, n_quad(n_b)) over the quadratic monomials of the
-    coordinates ``bend``)::
-
-        1/2 q~^T E1 q~ - 1/2 q^T E1 q,   q~ = q with q_s replaced by q_s - h(q_b)
-        = -q^T E1[:, s] h + 1/2 h^T E1_ss h
-
-    (cubic monomials q_r q_j q_l, quartic q_j q_l q_p q_r; the quadratic part is E1's)."""
-    E1 = np.asarray(E1, float)
-    n = E1.shape[0]
-    bend, span = np.asarray(bend, int), np.asarray(span, int)
-    tb, tn = monomial_tables(bend.size), monomial_tables(n)
-    out = np.zeros(tn.n_cubic + n_quartic(n))
-    clut = _cubic_lookup(n)
-    C = E1[:, span] @ H  # (n, n_quad_b): -q_r C[r, m] m2_m
-    jb, lb = bend[tb.quad[:, 0]], bend[tb.quad[:, 1]]
-    for r in range(n):
-        np.add.at(out, clut[r, jb, lb], -C[r])
-    G = H.T @ E1[np.ix_(span, span)] @ H  # 1/2 m2^T G m2
-    q4 = {tuple(int(v) for v in row): m for m, row in enumerate(quartic_table(n))}
-    for m1 in range(tb.n_quad):
-        for m2 in range(tb.n_quad):
-            key = tuple(sorted((int(jb[m1]), int(lb[m1]), int(jb[m2]), int(lb[m2]))))
-            out[tn.n_cubic + q4[key]] += 0.5 * G[m1, m2]
-    return out
-
-
 def fit_energy_regression(q: np.ndarray, modal_force: np.ndarray, stiffness: np.ndarray,
-                          spanwise: list[int], linear_only: list[int], relative: bool,
-                          tikhonov: float) -> RegressionResult:
-    """The conservative identification of :func:`simulator.rom.identify.fit_rom`, reported as a
-    RegressionResult (E2, E3, residual of the bending/torsion fit, its condition number).
+                          linear_only: list[int], relative: bool, tikhonov: float) -> RegressionResult:
+    """The conservative identification of :func:`simulator.rom.identify.fit_rom`: the energy
+    fitted to the equations of every coordinate not in ``linear_only``, reported as a
+    RegressionResult (E2, E3, the fit's residual and condition number).
 
-    q : (k, n) projected FE states;  modal_force : (k, n) their modal loads F_k;  stiffness : E1.
-
-    The energy is U = 1/2 q~^T E1 q~ + U_b(q_b), q~ = q with the spanwise coordinates measured
-    from the foreshortening, q_s - h(q_b), h = H m2(q_b) quadratic in the bending/torsion
-    coordinates q_b (:func:`spanwise_penalty_energy`), and U_b cubic + quartic in q_b:
-
-    1. H: the spanwise equations E1_s. q~ = F_s solved for h on the samples (least squares,
-       each sample relative to its own foreshortening, so moderate states count as much as the
-       largest): the spanwise coordinates follow the bending as the FE's relaxed states do, and
-       their stiffness E1_ss acts on the departure from it -- no near-cancellation of the large
-       terms E1_ss q_s and the membrane coupling is left to the fit;
-    2. U_b: :func:`fit_strain_energy` on the bending/torsion equations, after the gradient of
-       the first term at the samples is taken off their modal load.
-    Coordinates in ``linear_only`` carry no nonlinear term of U_b; their equations keep only what
-    the foreshortening term gives them through E1 (zero when they are K-orthogonal to the
-    spanwise vectors).
-
-    relative : weight each sample of 2 by 1 / (energy norm of its modal load over the bending and
-               torsion equations), sqrt(sum_i F_i^2 / E1_ii)
+    q : (k, n) states;  modal_force : (k, n) their modal loads F_k;  stiffness : E1 (n, n).
+    relative : weight each sample by 1 / sqrt(sum_i F_i^2 / E1_ii) (its load's energy norm)
     """
     Q = np.asarray(q, float)
     F = np.asarray(modal_force, float)
     E1 = np.asarray(stiffness, float)
     n = Q.shape[1]
-    span = np.asarray(spanwise, int)
-    bend = np.array([i for i in range(n) if i not in set(linear_only) and i not in set(spanwise)], int)
-    m2b, _ = monomials(Q[:, bend])
-    if span.size:
-        # E1_s. q~ = F_s  <=>  E1_ss h = E1_s. q - F_s
-        target = np.linalg.solve(E1[np.ix_(span, span)], (Q @ E1[span].T - F[:, span]).T).T
-        w = 1.0 / np.maximum(np.linalg.norm(target, axis=1), 1e-300)
-        H = np.linalg.lstsq(m2b * w[:, None], target * w[:, None], rcond=None)[0].T
-        span_resid = np.linalg.norm((m2b @ H.T - target) * w[:, None], axis=0) / np.linalg.norm(target * w[:, None], axis=0)
-    else:
-        H = np.zeros((0, bend.size * (bend.size + 1) // 2))
-        span_resid = np.zeros(0)
-    penalty = spanwise_penalty_energy(E1, H, bend, span)
-    E2p, E3p = force_coefficients(penalty, n)
-    B = F - Q @ E1.T - (m2_all := monomials(Q))[0] @ E2p.T - m2_all[1] @ E3p.T
+    others = sorted(set(int(i) for i in linear_only))
+    fitted = [i for i in range(n) if i not in others]
     weights = None
     if relative:
-        norm = np.sqrt(np.sum(F[:, bend] ** 2 / np.abs(np.diag(E1))[bend], axis=1))
+        norm = np.sqrt(np.sum(F[:, fitted] ** 2 / np.abs(np.diag(E1))[fitted], axis=1))
         weights = 1.0 / np.maximum(norm, 1e-12 * max(float(norm.max()), 1e-300))
-    others = [i for i in range(n) if i not in set(bend)]
-    fit = fit_strain_energy(Q, B, E1, include=energy_monomial_mask(n, [], others), equations=bend,
-                            sample_weights=weights, tikhonov=tikhonov)
-    E2, E3 = force_coefficients(fit.energy + penalty, n)
-    eq_res = fit.equation_residual.copy()
-    eq_res[span] = span_resid
+    fit = fit_strain_energy(Q, F - Q @ E1.T, E1, include=energy_monomial_mask(n, [], others),
+                            equations=fitted, sample_weights=weights, tikhonov=tikhonov)
     scale = np.max(np.abs(Q), axis=0)
     return RegressionResult(
-        E2=E2, E3=E3, scale=np.where(scale > 0, scale, 1.0),
-        relative_residual=fit.relative_residual, equation_residual=eq_res,
+        E2=fit.E2, E3=fit.E3, scale=np.where(scale > 0, scale, 1.0),
+        relative_residual=fit.relative_residual, equation_residual=fit.equation_residual,
         condition_number=fit.condition_number, effective_condition=fit.condition_number,
         rank=fit.n_unknowns, n_samples=fit.n_samples, n_unknowns=fit.n_unknowns,
         tikhonov=float(tikhonov), singular_values=np.zeros(0),

@@ -298,6 +298,12 @@ class IdentificationSettings:
             if value not in allowed:
                 names = ", ".join(f"{type(a).__name__}.{a.name}" for a in allowed)
                 raise TypeError(f"IdentificationSettings.{name} must be one of {names}; got {value!r}")
+        if not 0.0 <= self.condensation_sign_flip <= 1.0:
+            raise ValueError("IdentificationSettings.condensation_sign_flip must be in [0, 1]; "
+                             f"got {self.condensation_sign_flip!r}")
+        if not self.condensation_scale > 0.0:
+            raise ValueError("IdentificationSettings.condensation_scale must be > 0; "
+                             f"got {self.condensation_scale!r}")
 
     def to_json(self) -> str:
         plain = {k: (v.value if isinstance(v, Enum) else v) for k, v in asdict(self).items()}
@@ -610,7 +616,7 @@ def fit_rom(
                                  np.zeros((basis.n, tn.n_cubic)), fixed, mesh.nodes, None, X2, X3,
                                  _span_axis(mesh, settings))  # the kinematics only
         Fm = conjugate_modal_forces(kin, Q, data.nodal_load)
-        reg = fit_energy_regression(Q, Fm, E1, span_idx, static_idx,
+        reg = fit_energy_regression(Q, Fm, E1, static_idx,
                                     settings.sample_weighting is SampleWeighting.RELATIVE,
                                     settings.tikhonov)
     elif settings.spanwise_coupling is Coupling.SLAVED and span_idx:

@@ -14,7 +14,6 @@ from simulator.rom.energy import (
     fit_strain_energy,
     force_coefficients,
     n_quartic,
-    spanwise_penalty_energy,
     strain_energy_value,
 )
 from simulator.rom.model import NonlinearROM, RomMetadata, potential_asymmetry
@@ -116,23 +115,6 @@ def test_fit_recovers_the_energy_the_samples_were_made_from():
     fit = fit_strain_energy(Q, B, E1, include=mask, equations=[0, 1, 2, 3], tikhonov=0.0)
     assert fit.relative_residual < 1e-10
     np.testing.assert_allclose(fit.energy, a, rtol=0, atol=1e-9 * np.abs(a).max())
-
-
-def test_spanwise_penalty_energy_is_the_quadratic_form_of_the_shifted_coordinates():
-    """spanwise_penalty_energy(E1, H) against its definition evaluated directly:
-    1/2 q~^T E1 q~ - 1/2 q^T E1 q with q~_s = q_s - H m2(q_b)."""
-    n, bend, span = 5, np.array([0, 1, 2]), np.array([3, 4])
-    rng = np.random.default_rng(5)
-    E1, _ = _random_energy(n, 5)
-    H = rng.normal(size=(2, 6))
-    a = spanwise_penalty_energy(E1, H, bend, span)
-    for q in rng.normal(size=(5, n)):
-        qb = q[bend]
-        m2 = np.array([qb[j] * qb[l] for j in range(3) for l in range(j, 3)])
-        qt = q.copy()
-        qt[span] -= H @ m2
-        direct = 0.5 * qt @ E1 @ qt - 0.5 * q @ E1 @ q
-        assert float(strain_energy_value(np.zeros((n, n)), a, q)) == pytest.approx(direct, rel=1e-12)
 
 
 def test_the_conservative_flag_is_saved_and_a_version_3_file_reads_as_non_conservative(tmp_path):
@@ -262,3 +244,13 @@ def test_held_out_twist_and_foreshortening_at_10_percent_within_2_percent(tapere
     bad = {name: np.round(100 * c.rel_error, 2)
            for name, c in _held_out_errors(w, ident.rom, ORIGINAL, 0.1).items() if np.any(c.rel_error >= 0.02)}
     assert not bad, bad
+
+
+@pytest.mark.parametrize("field, value", [("condensation_sign_flip", 1.5), ("condensation_sign_flip", -0.1),
+                                          ("condensation_scale", 0.0)])
+def test_bad_condensation_settings_are_refused(field, value):
+    """Out-of-range condensation settings: a ValueError naming the field and its range."""
+    from simulator.rom.identify import IdentificationSettings
+
+    with pytest.raises(ValueError, match=field):
+        IdentificationSettings(**{field: value})
