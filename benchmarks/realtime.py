@@ -124,7 +124,8 @@ def main(argv=None) -> int:
     simulated = n * args.step
     out = {"real_time_factor": simulated / fw, "fmu_overhead_ratio": fw / dw, "steps_per_s": n / fw,
            "real_time_factor_process": simulated / fp, "fmu_overhead_ratio_process": fp / dp,
-           "direct_real_time_factor": simulated / dw, "communication_step_s": args.step,
+           "direct_real_time_factor": simulated / dw, "fmu_overhead_us_per_step": 1e6 * (fw - dw) / n,
+           "communication_step_s": args.step,
            "internal_step_s": h, "simulated_s": simulated, "speed_m_s": args.speed,
            "max_output_difference": difference}
     if args.json:
@@ -136,7 +137,8 @@ def main(argv=None) -> int:
               f"(process time {out['real_time_factor_process']:.1f}), {out['steps_per_s']:.0f} steps/s")
         print(f"  direct Python:          real-time factor {out['direct_real_time_factor']:.1f}")
         print(f"  FMU overhead ratio {out['fmu_overhead_ratio']:.3f} (process time "
-              f"{out['fmu_overhead_ratio_process']:.3f}); outputs differ by {difference:.1e} of their range")
+              f"{out['fmu_overhead_ratio_process']:.3f}), {out['fmu_overhead_us_per_step']:.0f} us per step; "
+              f"outputs differ by {difference:.1e} of their range")
     return 0
 
 

@@ -12,7 +12,8 @@ requirement; measured 1.2e-5 at 64 steps per period, 3.7e-4 at 32).
   that raises the first frequency by 29 %;
 * (slow) the flying wing's right wing with the conservative strain-energy ROM
   (``IdentificationSettings(conservative=True)``), clamped, released from the static
-  deflection of 30 % of the semispan under a dead tip load.
+  deflection of 20 % and 30 % of the semispan under a dead tip force (from 30 % the ROM's own
+  dynamics diverge: expected to fail).
 """
 
 import numpy as np
@@ -106,44 +107,44 @@ def test_condensed_energy_is_conserved_over_100_periods():
     assert worst < 1e-4 * e0
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "the conservative ROM's quartic energy is not bounded below outside its training envelope: "
-    "released from 21 % of the semispan the free vibration reaches torsion4 = 0.029 (envelope "
-    "+-0.0013) and diverges in finite time at 0.93 of a period for any step (T/128 to T/2048); "
-    "its static solve under the dead tip load stops at 93 % of the load for 30 %"))
-def test_conservative_wing_rom_energy_at_30_percent_semispan(flying_wing):
-    """The flying wing's clamped right wing (conservative ROM, no spanwise coordinates: its
-    foreshortening is in the condensed energy), released from rest at a tip deflection of 30 %
-    of the semispan."""
-    from simulator.model.aircraft import Role
+@pytest.fixture(scope="module")
+def conservative_rom(flying_wing):
     from simulator.rom.identify import IdentificationSettings
     from simulator.run import right_wing_rom
 
     model, stick = flying_wing
-    rom, _ = right_wing_rom(model, stick, cache=None, settings=IdentificationSettings(conservative=True))
+    return right_wing_rom(model, stick, cache=None, settings=IdentificationSettings(conservative=True))[0]
+
+
+def _wing_free_vibration(flying_wing, rom, fraction):
+    """Worst energy change / energy over 100 periods of the first bending mode of the clamped
+    right wing (conservative ROM) released from rest at the static deflection of ``fraction`` of
+    the semispan under a dead tip force; 1024 steps per period (the remainder couples the
+    413 Hz tip-attachment coordinate: 256 steps per period leave 3.5e-2 at 21.6 % of the
+    semispan, 1024 steps 3.0e-5)."""
+    from simulator.model.aircraft import Role
+
+    _, stick = flying_wing
     assert rom.is_conservative
     nodes = stick.component_nodes[Role.RIGHT_WING]
-    coords = stick.mesh.nodes[nodes]
-    semispan = float(coords[:, 1].max() - coords[:, 1].min())
+    semispan = float(np.ptp(stick.mesh.nodes[nodes][:, 1]))
     tip = int(np.argmax(rom.node_coordinates[:, 1]))
-    # the dead tip force that bends the tip by 30 % of the semispan (secant on the load scale)
     unit = np.zeros((rom.n_nodes, 6))
     unit[tip, 2] = 1.0
-    phi_tip = rom.basis[6 * tip + 2]
 
-    def tip_deflection(scale):
-        return float(rom.recover(rom.solve_static(scale * rom.modal_load(unit), n_increments=8).q)[tip, 2])
+    def deflection(scale):
+        q = rom.solve_static(scale * rom.modal_load(unit), n_increments=8).q
+        return q, float(rom.recover(q)[tip, 2]) / semispan
 
+    # the dead tip force of the target deflection (secant on the load scale)
     s0, s1 = 10.0, 40.0
-    d0, d1 = tip_deflection(s0), tip_deflection(s1)
+    d0, (q0, d1) = deflection(s0)[1], deflection(s1)
     for _ in range(20):
-        s0, d0, s1 = s1, d1, s1 + (0.3 * semispan - d1) * (s1 - s0) / (d1 - d0)
-        d1 = tip_deflection(s1)
-        if abs(d1 - 0.3 * semispan) < 1e-4 * semispan:
+        s0, d0, s1 = s1, d1, s1 + (fraction - d1) * (s1 - s0) / (d1 - d0)
+        q0, d1 = deflection(s1)
+        if abs(d1 - fraction) < 1e-4:
             break
-    q0 = rom.solve_static(s1 * rom.modal_load(unit), n_increments=8).q
-    assert phi_tip @ q0 > 0.25 * semispan
+    assert abs(d1 - fraction) < 1e-3
     n = rom.n_modes
     blocks = WingBlocks(rom.E1, rom.E2, rom.E3, np.zeros((1, n)), np.eye(n)[None], np.array([1.0]))
     rem = Remainder(n, StructuralRemainder(blocks), None)
@@ -151,15 +152,32 @@ def test_conservative_wing_rom_energy_at_30_percent_semispan(flying_wing):
     z = np.zeros((2 * n, 1))
     coupling = np.vstack([np.zeros((n, n)), np.linalg.inv(rom.mass)])
     stepper = ExponentialStepper(DerivativeInputSystem(a, z, z, z), coupling, rem.load)
-    w2 = np.linalg.eigvals(np.linalg.solve(rom.mass, rom.E1)).real
-    period = 2 * np.pi / np.sqrt(w2.min())
-    h = period / 128
+    period = 2 * np.pi / np.sqrt(np.linalg.eigvals(np.linalg.solve(rom.mass, rom.E1)).real.min())
+    h = period / 1024
     x = np.concatenate([q0, np.zeros(n)])
     e0 = rom.strain_energy(q0)
     worst = 0.0
     u = np.zeros(1)
-    for _ in range(int(round(100 * period / h))):
+    for _ in range(100 * 1024):
         x = stepper.step(x, h, u, u)
-        e = 0.5 * x[n:] @ rom.mass @ x[n:] + rom.strain_energy(x[:n])
-        worst = max(worst, abs(e - e0))
-    assert worst < 1e-4 * e0
+        worst = max(worst, abs(0.5 * x[n:] @ rom.mass @ x[n:] + rom.strain_energy(x[:n]) - e0))
+    return worst / e0
+
+
+@pytest.mark.slow
+def test_conservative_wing_rom_energy_at_20_percent_semispan(flying_wing, conservative_rom):
+    """The flying wing's clamped right wing with the conservative ROM (no spanwise coordinates:
+    the foreshortening is in its condensed energy and displacement expansion) at 20 % of the
+    semispan."""
+    assert _wing_free_vibration(flying_wing, conservative_rom, 0.2) < 1e-4
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=(
+    "released from the static deflection of 30 % of the semispan (dead tip force 146 N), the "
+    "conservative ROM's own free vibration drives torsion4 to 20 times its training range "
+    "(-0.0175 against [-0.0009, 0.0005]) and diverges in finite time at 1.42 periods whatever "
+    "the step (T/1024, T/4096): its quartic energy is not bounded below there"))
+def test_conservative_wing_rom_energy_at_30_percent_semispan(flying_wing, conservative_rom):
+    """As above at 30 % of the semispan (the requirement)."""
+    assert _wing_free_vibration(flying_wing, conservative_rom, 0.3) < 1e-4
