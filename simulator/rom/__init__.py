@@ -7,7 +7,9 @@
 * :mod:`.regression` -- least-squares identification (Eq. 6) and the enforced-displacement STEP;
 * :mod:`.basis` -- truncated linear modes (decoupled Ritz or coupled eigenmodes) plus spanwise foreshortening modes;
 * :mod:`.rotations` -- rotation kinematics (inextensible finite-rotation map of the basis);
-* :mod:`.model` -- :class:`NonlinearROM` (statics, tangent, recovery, follower modal loads);
+* :mod:`.model` -- :class:`NonlinearROM` (statics, tangent, recovery, strain energy);
+* :mod:`.loads` -- modal loads of follower and dead nodal loads (conjugate for a conservative ROM);
+* :mod:`.energy`, :mod:`.condensation` -- the conservative (strain-energy) identification;
 * :mod:`.identify` -- identification from nonlinear FE statics under follower test loads (Eq. 7);
 * :mod:`.response`, :mod:`.validation` -- tip measures and ROM-vs-FE comparisons;
 * :mod:`.io` -- versioned ``.npz`` storage.

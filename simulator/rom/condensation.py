@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .basis import RomBasis
+from .loads import node_kinematics
 
 
 def stiffness_projector(basis: RomBasis, K) -> np.ndarray:
@@ -58,8 +59,6 @@ def conjugate_modal_forces(rom, q: np.ndarray, nodal_loads: np.ndarray) -> np.nd
     :func:`simulator.rom.model.conjugate_modal_load` takes them: the modal loads of the
     condensation states for the energy fit, consistent with the load the ROM is then solved
     under (moments work through the spins, not through Phi_r q)."""
-    from .model import node_kinematics
-
     nn = rom.n_nodes
     nodes = np.arange(nn)
     t_map = rom.kinematics.rows((6 * nodes[:, None] + np.arange(3)[None, :]).ravel())

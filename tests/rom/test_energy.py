@@ -190,7 +190,7 @@ def test_conjugate_modal_load_is_the_virtual_work_of_the_loads(tapered_conservat
     by finite differences -- forces f . du_t (u_t(q) the recovered translations) and moments
     m . omega, omega the spatial spin vee(log(R(q + dq) R(q)^T)) of each section.  Central
     differences, step 1e-6 of the state: agreement to 1e-6 relative."""
-    from simulator.rom.model import conjugate_modal_load
+    from simulator.rom.loads import conjugate_modal_load
     from simulator.rom.rotations import rotation_vector
 
     w, ident = tapered_conservative
