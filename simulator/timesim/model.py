@@ -40,6 +40,7 @@ from .inputs import Channels
 __all__ = ["SOURCES", "NONLINEAR_FIELDS", "TimeModelData", "TimeModel", "time_model", "interpolate_data"]
 
 SOURCES = ("elevon", "thrust", "gust")          # external inputs: rad, N, m/s
+STANDARD_GRAVITY = 9.80665                      # m/s^2, of the load factor output
 
 
 @dataclass(frozen=True)
@@ -194,7 +195,7 @@ def _rfa(d: TimeModelData) -> RogerRFA:
                     np.zeros(0), np.zeros((n, nb)))
 
 
-def time_model(d: TimeModelData, altitude: float = 0.0, gravity: float = 9.80665) -> TimeModel:
+def time_model(d: TimeModelData, altitude: float = 0.0, gravity: float = STANDARD_GRAVITY) -> TimeModel:
     """The time-domain model of ``d`` at its speed; ``altitude`` [m] is the trim's (the altitude
     output's offset)."""
     n, m, ng = d.n, d.n_elastic, d.n_stations

@@ -34,7 +34,7 @@ import numpy as np
 
 from .exponential import ExponentialStepper
 from .inputs import TIME_RESOLUTION, Hold, SampledInputs
-from .model import SOURCES, TimeModel, TimeModelData
+from .model import SOURCES, STANDARD_GRAVITY, TimeModel, TimeModelData
 from .nonlinear import AttitudeRemainder, PolynomialRemainder, Remainder, StructuralRemainder, WingBlocks
 from .simulation import Simulation
 
@@ -161,7 +161,7 @@ class NonlinearSimulation:
         n = lin.data.n
         self._load_row = np.zeros(n)
         if "load_factor" in lin.output_names:
-            self._load_row = (heave / 9.80665) @ model.coupling[n:2 * n]
+            self._load_row = (heave / STANDARD_GRAVITY) @ model.coupling[n:2 * n]
             self._load_index = lin.output_names.index("load_factor")
 
     # -- inputs (as Simulation) -------------------------------------------------------------
