@@ -119,10 +119,14 @@ class FlexWing(Fmi2Slave):
                            ("trim_thrust", "thrust of the trim [N]")):
             self.register_variable(Real(name, causality=Fmi2Causality.calculatedParameter,
                                         variability=Fmi2Variability.fixed, description=desc))
+        self._output_index = {}          # value reference -> position in self._y
+        self._read_plans = {}            # tuple of value references -> positions (get_real)
         for i, (name, desc) in enumerate(zip(self._names, cfg["outputs"]["descriptions"])):
-            self.register_variable(Real(name, causality=Fmi2Causality.output,
-                                        variability=Fmi2Variability.continuous, description=desc,
-                                        getter=(lambda i=i: self._y[i]), setter=None))
+            var = Real(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+                       description=desc, getter=(lambda i=i: self._y[i]), setter=None)
+            self.register_variable(var)
+            self._output_index[var.value_reference] = i
+        self._take = None
 
     # -- parameters -> model ---------------------------------------------------------------
     def _fail(self, message: str):
@@ -178,10 +182,30 @@ class FlexWing(Fmi2Slave):
         return model, x0
 
     def _update_outputs(self):
-        y = self._sim.outputs()
-        model_names = self._sim.model.output_names
-        values = dict(zip(model_names, y.tolist()))
-        self._y = [values.get(n, 0.0) for n in self._names]
+        import numpy as np
+
+        if self._take is None:
+            # positions of the FMU's outputs among the model's (an elastic output the case
+            # does not have reads the appended zero)
+            names = self._sim.model.output_names
+            pos = {n: i for i, n in enumerate(names)}
+            self._take = np.array([pos.get(n, len(names)) for n in self._names])
+            self._padded = np.zeros(len(names) + 1)
+        self._padded[:-1] = self._sim.outputs()
+        self._y = self._padded[self._take].tolist()
+
+    def get_real(self, vrs):
+        """The values of ``vrs``; the outputs straight from the last step's list (the host reads
+        them all after every step: one lookup per call instead of a getter per variable), any
+        other Real through pythonfmu's getters."""
+        key = tuple(vrs)
+        plan = self._read_plans.get(key)
+        if plan is None:
+            if not all(vr in self._output_index for vr in key):
+                return super().get_real(vrs)
+            plan = self._read_plans[key] = [self._output_index[vr] for vr in key]
+        y = self._y
+        return [y[i] for i in plan]
 
     # -- FMI ---------------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time, tolerance):
@@ -227,11 +251,14 @@ class FlexWing(Fmi2Slave):
             self.log(f"FlexWing: doStep at t = {current_time!r} s, the model is at {sim.time!r} s",
                      Fmi2Status.error)
             return False
-        for name in ("elevon", "thrust", "gust_velocity"):
-            if not math.isfinite(getattr(self, name)):
-                self.log(f"FlexWing: input {name} = {getattr(self, name)!r} must be finite", Fmi2Status.error)
+        elevon, thrust, gust = self.elevon, self.thrust, self.gust_velocity
+        if not math.isfinite(elevon + thrust + gust):        # one test for the three on the fast path
+            bad = [n for n in ("elevon", "thrust", "gust_velocity") if not math.isfinite(getattr(self, n))]
+            if bad:
+                for name in bad:
+                    self.log(f"FlexWing: input {name} = {getattr(self, name)!r} must be finite", Fmi2Status.error)
                 return False
-        sim.set_inputs(self.elevon, self.thrust, self.gust_velocity)
+        sim.set_inputs(elevon, thrust, gust)
         sim.advance(sim.time + step_size)
         self._update_outputs()
         return True
