@@ -37,9 +37,12 @@ from simulator.stability.state_space import StructuralModel, aeroelastic_state_s
 from .discretisation import DerivativeInputSystem
 from .inputs import Channels
 
-__all__ = ["SOURCES", "NONLINEAR_FIELDS", "TimeModelData", "TimeModel", "time_model", "interpolate_data"]
+__all__ = ["SOURCES", "OUTPUT_UNITS", "NONLINEAR_FIELDS", "TimeModelData", "TimeModel", "time_model", "interpolate_data"]
 
 SOURCES = ("elevon", "thrust", "gust")          # external inputs: rad, N, m/s
+# the flight outputs and their units, in their order (the elastic coordinates q[i] follow, unit 1)
+OUTPUT_UNITS = {"tip_deflection": "m", "tip_twist": "rad", "pitch_angle": "rad", "pitch_rate": "rad/s",
+                "angle_of_attack": "rad", "altitude": "m", "load_factor": "1"}
 STANDARD_GRAVITY = 9.80665                      # m/s^2, of the load factor output
 
 
@@ -226,9 +229,8 @@ def time_model(d: TimeModelData, altitude: float = 0.0, gravity: float = STANDAR
     du[6] = acc @ system.B0
     dr[6] = acc @ system.B1
     y0 = np.concatenate([d.tip_trim, [d.alpha, 0.0, d.alpha, altitude, 1.0], np.zeros(m)])
-    names = ("tip_deflection", "tip_twist", "pitch_angle", "pitch_rate", "angle_of_attack", "altitude",
-             "load_factor", *(f"q[{i + 1}]" for i in range(m)))
-    units = ("m", "rad", "rad", "rad/s", "rad", "m", "1", *("1",) * m)
+    names = (*OUTPUT_UNITS, *(f"q[{i + 1}]" for i in range(m)))
+    units = (*OUTPUT_UNITS.values(), *("1",) * m)
     desc = ("vertical deflection of the right wing tip relative to its root, body axes",
             "twist of the right wing tip about its span axis relative to the root",
             "pitch attitude of the body axes (trim angle of attack plus pitch perturbation)",

@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from simulator.stability.plots import _save  # noqa: E402
 
+from .model import OUTPUT_UNITS  # noqa: E402
 from .onset import CaseOnset  # noqa: E402
 
 __all__ = ["above_onset_figure", "write_onset_plots"]
@@ -23,14 +24,15 @@ def above_onset_figure(onset: CaseOnset, output: str = "pitch_rate"):
     """The figure of one case's run above the onset."""
     fig, (ax, ax_log) = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True)
     r, env = onset.above_response, onset.above
+    unit = OUTPUT_UNITS.get(output, "1")
     ax.plot(r.time, r.values, lw=0.7, label=output)
     ax.plot(env.peak_times, env.peaks, "k.", ms=3, label="envelope (peaks of |y|)")
-    ax.set_ylabel(output)
+    ax.set_ylabel(f"{output} [{unit}]")
     ax.legend(loc="upper left", fontsize=8)
     ax_log.semilogy(env.peak_times, env.peaks, "k.-", ms=3, lw=0.5)
     ax_log.set_xlabel("time [s]")
-    ax_log.set_ylabel("envelope (log)")
-    detail = (f"amplitude {env.amplitude:.3g}" if env.kind == "limit cycle"
+    ax_log.set_ylabel(f"envelope [{unit}] (log)")
+    detail = (f"amplitude {env.amplitude:.3g} {unit}" if env.kind == "limit cycle"
               else f"envelope growth {env.growth_first:.3g} -> {env.growth_last:.3g} 1/s")
     fig.suptitle(f"{onset.case.value}: {onset.above_speed:.2f} m/s ({onset.above_speed / onset.time_domain_speed:.2f} "
                  f"x onset {onset.time_domain_speed:.2f} m/s): {env.kind}, {detail}", fontsize=9)
