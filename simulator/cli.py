@@ -257,12 +257,39 @@ def _preload_lines(result: dict) -> list[str]:
     return lines
 
 
-def cmd_stability(args: argparse.Namespace) -> int:
-    import time
+def _plots_folder(args: argparse.Namespace):
+    """(the ``--plots`` folder or None, the folders created for it: removed again on failure)."""
     from pathlib import Path
 
+    from simulator.run import prepare_output
+
+    if args.plots is None:
+        return None, []
+    if not args.plots.strip():
+        raise UsageError("--plots: the plot folder must be named, got an empty string")
+    plots = Path(args.plots)
+    return plots, prepare_output(plots)
+
+
+def _report(result: dict, lines: list[str], target, plots, written) -> int:
+    """Write ``result`` to the JSON ``target`` (atomically, when given) and print ``lines``, the
+    plots written and the elapsed time."""
     from simulator.rom.io import atomic_write
-    from simulator.run import prepare_output, remove_empty
+
+    if target is not None:
+        text = json.dumps(result, indent=2).encode()
+        atomic_write(target, lambda f: f.write(text))
+    if written:
+        lines.append(f"{len(written)} plots written to {plots}: " + ", ".join(p.name for p in written))
+    lines.append(f"({result['elapsed_s']:.1f} s" + (f"; JSON written to {target})" if target else ")"))
+    print("\n".join(lines))
+    return 0
+
+
+def cmd_stability(args: argparse.Namespace) -> int:
+    import time
+
+    from simulator.run import remove_empty
     from simulator.scenario import PreloadScenario
     from simulator.stability.study import run_study, summary
 
@@ -270,10 +297,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
     model_path, settings = _stability_input(args)
     preload = isinstance(settings, PreloadScenario)
     model = None if preload else load_model(model_path)
-    if args.plots is not None and not args.plots.strip():
-        raise UsageError("--plots: the plot folder must be named, got an empty string")
-    plots = Path(args.plots) if args.plots is not None else None
-    created = prepare_output(plots) if plots is not None else []
+    plots, created = _plots_folder(args)
     from simulator.stability.executor import executor_for
 
     if args.scheduler is not None and not args.scheduler.strip():
@@ -309,14 +333,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
     except BaseException:
         remove_empty(created)
         raise
-    if target is not None:
-        text = json.dumps(result, indent=2).encode()
-        atomic_write(target, lambda f: f.write(text))
-    if written:
-        lines.append(f"{len(written)} plots written to {plots}: " + ", ".join(p.name for p in written))
-    lines.append(f"({result['elapsed_s']:.1f} s" + (f"; JSON written to {target})" if target else ")"))
-    print("\n".join(lines))
-    return 0
+    return _report(result, lines, target, plots, written)
 
 
 def _onset_lines(result: dict) -> list[str]:
@@ -332,31 +349,21 @@ def _onset_lines(result: dict) -> list[str]:
 
 def cmd_onset(args: argparse.Namespace) -> int:
     import time
-    from pathlib import Path
 
-    from simulator.rom.io import atomic_write
-    from simulator.run import prepare_output, remove_empty
-    from simulator.scenario import PreloadScenario, is_model_file, load_scenario
-    from simulator.stability.study import StudySettings
+    from simulator.run import remove_empty
+    from simulator.scenario import PreloadScenario
     from simulator.timesim.onset import onset_study
 
     target = _json_target(args.json)
-    if args.scenario is not None and not is_model_file(args.scenario):
-        scenario = load_scenario(args.scenario)
-        model_path, settings = scenario.model, scenario.settings
-        if isinstance(settings, PreloadScenario):
-            raise UsageError(f"onset: {args.scenario} is a preload scenario; onset needs a stability scenario "
-                             "(a free aircraft's speed sweep)")
-    else:
-        model_path, settings = args.scenario, StudySettings()
+    model_path, settings = _stability_input(args)
+    if isinstance(settings, PreloadScenario):
+        raise UsageError(f"onset: {args.scenario} is a preload scenario; onset needs a stability scenario "
+                         "(a free aircraft's speed sweep)")
     model = load_model(model_path)
     if model.is_cantilever:
         raise UsageError(f"onset: {model.source} is a cantilever wing; the onset of body-freedom flutter needs a "
                          "free aircraft (a centre body and two wings)")
-    if args.plots is not None and not args.plots.strip():
-        raise UsageError("--plots: the plot folder must be named, got an empty string")
-    plots = Path(args.plots) if args.plots is not None else None
-    created = prepare_output(plots) if plots is not None else []
+    plots, created = _plots_folder(args)
     t0 = time.perf_counter()
     try:
         with stage("time-domain onset"):
@@ -371,15 +378,7 @@ def cmd_onset(args: argparse.Namespace) -> int:
     except BaseException:
         remove_empty(created)
         raise
-    if target is not None:
-        text = json.dumps(result, indent=2).encode()
-        atomic_write(target, lambda f: f.write(text))
-    lines = _onset_lines(result)
-    if written:
-        lines.append(f"{len(written)} plots written to {plots}: " + ", ".join(p.name for p in written))
-    lines.append(f"({result['elapsed_s']:.1f} s" + (f"; JSON written to {target})" if target else ")"))
-    print("\n".join(lines))
-    return 0
+    return _report(result, _onset_lines(result), target, plots, written)
 
 
 def cmd_fmu_build(args: argparse.Namespace) -> int:
@@ -404,6 +403,20 @@ def cmd_replay(args: argparse.Namespace) -> int:
         return replay(args.file, web=args.web)  # a missing or non-recording file: OutputError
     except RecordingReadError as exc:
         raise UsageError(f"replay: {exc}") from None
+
+
+def _add_study_arguments(parser: argparse.ArgumentParser, plots: str) -> None:
+    """SCENARIO, --json, --plots, --speeds and --altitude of the commands that run a stability
+    study (``plots``: what --plots writes)."""
+    parser.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
+                        help="scenario file (TOML, see scenarios/) or aircraft model file (a TOML with "
+                             "[components]); the built-in reference flying wing when omitted")
+    parser.add_argument("--json", metavar="FILE", default=None, help="write the result's JSON to FILE")
+    parser.add_argument("--plots", metavar="DIR", default=None, help=f"write {plots} into DIR (created)")
+    parser.add_argument("--speeds", nargs=3, type=float, default=None, metavar=("MIN", "MAX", "N"),
+                        help="speed sweep [m/s], overriding the scenario's (default 18 57 60)")
+    parser.add_argument("--altitude", type=float, default=None,
+                        help="altitude [m], standard atmosphere, overriding the scenario's (default 0)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -445,16 +458,7 @@ def build_parser() -> argparse.ArgumentParser:
         "stability",
         help="flutter and body-freedom flutter: the four cases (linear/nonlinear x elastic/integrated)",
     )
-    stab.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
-                      help="scenario file (TOML, see scenarios/) or aircraft model file (a TOML with "
-                           "[components]); the built-in reference flying wing when omitted")
-    stab.add_argument("--json", metavar="FILE", default=None, help="write the study's JSON to FILE")
-    stab.add_argument("--plots", metavar="DIR", default=None,
-                      help="write PNG root loci, V-g/V-f diagrams and trim curves into DIR (created)")
-    stab.add_argument("--speeds", nargs=3, type=float, default=None, metavar=("MIN", "MAX", "N"),
-                      help="speed sweep [m/s], overriding the scenario's (default 18 57 60)")
-    stab.add_argument("--altitude", type=float, default=None,
-                      help="altitude [m], standard atmosphere, overriding the scenario's (default 0)")
+    _add_study_arguments(stab, "PNG root loci, V-g/V-f diagrams and trim curves")
     stab.add_argument("--workers", type=_count, default=1,
                       help="local worker processes for the per-speed work (default 1: in this process)")
     stab.add_argument("--scheduler", metavar="ADDRESS", default=None,
@@ -466,12 +470,7 @@ def build_parser() -> argparse.ArgumentParser:
         "onset",
         help="body-freedom-flutter onset in the time domain (FMU simulations) against the eigenvalues",
     )
-    onset.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
-                       help="stability scenario file (TOML, see scenarios/) or aircraft model file; the "
-                            "built-in reference flying wing when omitted")
-    onset.add_argument("--json", metavar="FILE", default=None, help="write the onset JSON to FILE")
-    onset.add_argument("--plots", metavar="DIR", default=None,
-                       help="write the PNG of the motion above the onset of each case into DIR (created)")
+    _add_study_arguments(onset, "the PNG of the motion above the onset of each case")
     onset.set_defaults(func=cmd_onset)
 
     fmu = sub.add_parser("fmu", help="the FMI 2.0 co-simulation FMU of the flight model")
