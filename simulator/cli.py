@@ -274,7 +274,7 @@ def _plots_folder(args: argparse.Namespace):
 def _report(result: dict, lines: list[str], target, plots, written) -> int:
     """Write ``result`` to the JSON ``target`` (atomically, when given) and print ``lines``, the
     plots written and the elapsed time."""
-    from simulator.rom.io import atomic_write
+    from simulator.archive import atomic_write
 
     if target is not None:
         text = json.dumps(result, indent=2).encode()

@@ -32,10 +32,10 @@ from simulator.progress import Progress
 from simulator.recording.static_chain import aircraft_geometry
 from simulator.rom.basis import build_basis
 from simulator.rom.identify import IdentificationSettings, identify_rom
+from simulator.archive import atomic_write
 from simulator.rom.io import (
     RomFormatError,
     RomModelMismatchError,
-    atomic_write,
     identification_key,
     load_rom,
     model_hash,

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import rerun as rr
 
-from simulator.rom.io import atomic_write
+from simulator.archive import atomic_write
 
 from . import blueprint as bp
 from .readers import read_recording

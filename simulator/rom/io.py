@@ -10,9 +10,8 @@ strain-energy ROM, are read as non-conservative).
 archive), a different format version, a corrupted file (content hash), and -- when
 ``expected_model_hash`` or ``expected_key`` is given -- a ROM identified from something else.
 
-Files are written atomically (:func:`atomic_write`): to a hidden ``.<name>.<pid>.partial`` file
-in the same folder, flushed to disk and renamed over the target, so a save cut off by a full disk
-or a kill leaves the previous file (or none), never a partial one under the target's name.
+Files are archives of :mod:`simulator.archive`, written atomically: a save cut off by a full
+disk or a kill leaves the previous file (or none), never a partial one under the target's name.
 """
 
 from __future__ import annotations
@@ -20,14 +19,12 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
-from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import IO
 
 import numpy as np
 
+from simulator.archive import read_archive, write_archive
 from simulator.model.aircraft import AircraftModel
 from simulator.structure.mesh import BeamMesh
 
@@ -144,43 +141,6 @@ def _meta_json(meta: RomMetadata) -> str:
     )
 
 
-def _partial_path(path: Path, pid: int) -> Path:
-    return path.with_name(f".{path.name}.{pid}.partial")
-
-
-def _remove_stale_partials(path: Path) -> None:
-    """Delete partial files of ``path`` left by writers that no longer run (killed mid-save)."""
-    for partial in path.parent.glob(f".{path.name}.*.partial"):
-        try:
-            pid = int(partial.name[len(path.name) + 2 : -len(".partial")])
-            if pid != os.getpid():
-                os.kill(pid, 0)
-            continue  # its writer still runs
-        except ProcessLookupError:
-            partial.unlink(missing_ok=True)
-        except (ValueError, PermissionError, OSError):
-            continue
-
-
-def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
-    """Write ``path`` through ``write(binary file)`` atomically: into a partial file beside it,
-    flushed to disk, then renamed over ``path``. On any failure or interruption the partial file
-    is removed and ``path`` is left as it was."""
-    path = Path(path)
-    _remove_stale_partials(path)
-    partial = _partial_path(path, os.getpid())
-    try:
-        with open(partial, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(partial, path)
-    except BaseException:
-        partial.unlink(missing_ok=True)
-        raise
-    return path
-
-
 def save_rom(rom: NonlinearROM, path: str | Path, key: str = "") -> Path:
     """Write the ROM to ``path`` (``.npz`` appended if missing) atomically; returns the path.
 
@@ -194,39 +154,15 @@ def save_rom(rom: NonlinearROM, path: str | Path, key: str = "") -> Path:
         value = getattr(rom, name)
         arrays[name] = np.zeros((0, 3)) if value is None else np.asarray(value)
     meta = _meta_json(rom.metadata)
-    entries = dict(
-        format_version=np.array(FORMAT_VERSION),
-        model_hash=np.array(rom.metadata.model_hash),
-        identification_key=np.array(key),
-        metadata=np.array(meta),
-        content_hash=np.array(_content_hash(arrays, meta, key)),
-        **arrays,
-    )
-    return atomic_write(path, lambda f: np.savez(f, **entries))
+    return write_archive(path, FORMAT_VERSION, meta, _content_hash(arrays, meta, key), arrays,
+                         model_hash=rom.metadata.model_hash, identification_key=key)
 
 
 def _read_entries(path: Path) -> dict:
     """The raw entries of a ROM file; RomFormatError for anything that is not a ROM file."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            if not hasattr(data, "files") or "format_version" not in data.files:
-                raise RomFormatError(f"{path}: not a flexwing ROM file (no format_version)")
-            version = int(data["format_version"])
-            if version not in READABLE_VERSIONS:
-                raise RomFormatError(
-                    f"{path}: ROM format version {version}, this code reads versions "
-                    f"{', '.join(map(str, READABLE_VERSIONS))}; re-identify the ROM"
-                )
-            names = (*_ARRAYS, *_OPTIONAL, "metadata", "content_hash", "model_hash", "identification_key")
-            missing = [n for n in names if n not in data.files]
-            if missing:
-                raise RomFormatError(f"{path}: missing entries {missing}")
-            return {name: np.array(data[name]) for name in names}
-    except RomFormatError:
-        raise
-    except Exception as exc:  # empty, truncated or garbage: whatever numpy and zipfile raise
-        reason = " ".join(str(exc).split()) or "unreadable"
-        raise RomFormatError(f"{path}: not a readable ROM file ({type(exc).__name__}: {reason})") from None
+    _, entries = read_archive(path, "ROM", READABLE_VERSIONS, RomFormatError, "re-identify the ROM",
+                              (*_ARRAYS, *_OPTIONAL, "model_hash", "identification_key"))
+    return entries
 
 
 def load_rom(

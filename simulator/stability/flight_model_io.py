@@ -6,23 +6,22 @@ stiffness and damping in the flight coordinates, their names and kinds, the noda
 the coordinates, the map to the CMS coordinates), the GAF tables and the Roger fit.
 
 The file holds a format version, the metadata as JSON and every array, with a SHA-256 content
-hash over all of them.  It is written atomically (:func:`simulator.rom.io.atomic_write`: a
-partial file renamed over the target).  :func:`load_flight_model` refuses, with
+hash over all of them: an archive of :mod:`simulator.archive`, written atomically (a partial
+file renamed over the target).  :func:`load_flight_model` refuses, with
 :class:`FlightModelFormatError` naming the file, anything that is not a whole flight-model file
 of this format version (empty, truncated, edited, another format).
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 
 import numpy as np
 
 from simulator.aero.rfa import RogerRFA
+from simulator.archive import array_digest, read_archive, write_archive
 from simulator.flight.trim import TrimVariant
-from simulator.rom.io import atomic_write
 
 from .linearise import FlightModel
 from .naming import Coordinate, CoordinateKind
@@ -38,18 +37,6 @@ _RFA_ARRAYS = ("A0", "A1", "A2", "lags", "lag_roots", "rel_error_k", "rel_error_
 
 class FlightModelFormatError(ValueError):
     """The file is not a readable flight model of this format version."""
-
-
-def _hash(arrays: dict[str, np.ndarray], meta: str) -> str:
-    h = hashlib.sha256()
-    for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        h.update(name.encode())
-        h.update(a.dtype.str.encode())
-        h.update(str(a.shape).encode())
-        h.update(a.tobytes())
-    h.update(meta.encode())
-    return h.hexdigest()
 
 
 def _arrays(model: FlightModel) -> dict[str, np.ndarray]:
@@ -76,40 +63,18 @@ def save_flight_model(model: FlightModel, path: str | Path) -> Path:
         path = path.with_suffix(path.suffix + ".npz")
     arrays = _arrays(model)
     meta = _meta(model)
-    entries = dict(format_version=np.array(FORMAT_VERSION), metadata=np.array(meta),
-                   content_hash=np.array(_hash(arrays, meta)), **arrays)
-    return atomic_write(path, lambda f: np.savez(f, **entries))
-
-
-def _read(path: Path) -> dict:
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            if not hasattr(data, "files") or "format_version" not in data.files:
-                raise FlightModelFormatError(f"{path}: not a flexwing flight-model file (no format_version)")
-            version = int(data["format_version"])
-            if version != FORMAT_VERSION:
-                raise FlightModelFormatError(f"{path}: flight-model format version {version}, this code "
-                                             f"reads version {FORMAT_VERSION}; linearise again")
-            return {name: np.array(data[name]) for name in data.files}
-    except FlightModelFormatError:
-        raise
-    except Exception as exc:  # empty, truncated or garbage: whatever numpy and zipfile raise
-        reason = " ".join(str(exc).split()) or "unreadable"
-        raise FlightModelFormatError(f"{path}: not a readable flight-model file "
-                                     f"({type(exc).__name__}: {reason})") from None
+    return write_archive(path, FORMAT_VERSION, meta, array_digest(arrays, [meta]), arrays)
 
 
 def load_flight_model(path: str | Path) -> FlightModel:
     """Read a file written by :func:`save_flight_model` (module docstring)."""
     path = Path(path)
-    entries = _read(path)
     names = [*_MODEL_ARRAYS, *_OPTIONAL, *(f"rfa_{n}" for n in _RFA_ARRAYS)]
-    missing = [n for n in (*names, "metadata", "content_hash") if n not in entries]
-    if missing:
-        raise FlightModelFormatError(f"{path}: missing entries {missing}")
+    _, entries = read_archive(path, "flight-model", (FORMAT_VERSION,), FlightModelFormatError, "linearise again",
+                              names)
     arrays = {n: entries[n] for n in names}
     meta_json = str(entries["metadata"])
-    if _hash(arrays, meta_json) != str(entries["content_hash"]):
+    if array_digest(arrays, [meta_json]) != str(entries["content_hash"]):
         raise FlightModelFormatError(f"{path}: content hash mismatch (file corrupted or edited)")
     meta = json.loads(meta_json)
     rfa_parts = {n: arrays[f"rfa_{n}"] for n in _RFA_ARRAYS}

@@ -26,7 +26,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from simulator.flight.trim import TrimVariant  # noqa: E402
-from simulator.rom.io import atomic_write  # noqa: E402
+from simulator.archive import atomic_write  # noqa: E402
 
 from .analysis import StabilityResult  # noqa: E402
 from .cases import Case, critical_crossing  # noqa: E402

@@ -1,18 +1,18 @@
 """``.npz`` storage of the time-domain model's tables (one :class:`TimeModelData` per speed),
-with the settings they were built with, a format version and a SHA-256 content hash; written
-atomically, refused with :class:`TablesFormatError` naming the file when not a whole table file
-of this version.  numpy only: the FMU reads it at run time."""
+with the settings they were built with, a format version and a SHA-256 content hash: an
+archive of :mod:`simulator.archive`, written atomically, refused with :class:`TablesFormatError`
+naming the file when not a whole table file of this version.  numpy only: the FMU reads it at
+run time."""
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from simulator.archive import array_digest, read_archive, write_archive
 
 from .model import TimeModelData
 
@@ -26,15 +26,6 @@ class TablesFormatError(ValueError):
     """The file is not a readable time-model table of this format version."""
 
 
-def _digest(arrays: dict[str, np.ndarray], meta: str) -> str:
-    h = hashlib.sha256(meta.encode())
-    for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        h.update(f"{name}{a.dtype.str}{a.shape}".encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
-
-
 def save_tables(tables, info: dict, path: str | Path) -> Path:
     """Write ``tables`` (TimeModelData at ascending speeds) and ``info`` (JSON-able build
     settings) to ``path`` atomically."""
@@ -46,31 +37,17 @@ def save_tables(tables, info: dict, path: str | Path) -> Path:
                 arrays[f"{i}/{f.name}"] = np.asarray(getattr(d, f.name), dtype=float)
         meta["speeds"].append({n: (list(v) if isinstance(v := getattr(d, n), tuple) else v) for n in _META})
     text = json.dumps(meta, sort_keys=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".part")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, format_version=np.array(FORMAT_VERSION), metadata=np.array(text),
-                     content_hash=np.array(_digest(arrays, text)), **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_archive(path, FORMAT_VERSION, text, array_digest(arrays, [text]), arrays)
 
 
 def load_tables(path: str | Path) -> tuple[tuple[TimeModelData, ...], dict]:
     """(tables, info) of a file written by :func:`save_tables`."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            entries = {n: np.array(z[n]) for n in z.files}
-    except Exception as exc:
-        raise TablesFormatError(f"{path}: not a readable time-model table ({type(exc).__name__}: {exc})") from None
-    if "format_version" not in entries or int(entries["format_version"]) != FORMAT_VERSION:
-        raise TablesFormatError(f"{path}: not a time-model table of format version {FORMAT_VERSION}")
+    _, entries = read_archive(path, "time-model table", (FORMAT_VERSION,), TablesFormatError,
+                              "build the tables (the FMU) again")
     text = str(entries["metadata"])
     arrays = {n: a for n, a in entries.items() if "/" in n}
-    if _digest(arrays, text) != str(entries["content_hash"]):
+    if array_digest(arrays, [text]) != str(entries["content_hash"]):
         raise TablesFormatError(f"{path}: content hash mismatch (file corrupted or edited)")
     meta = json.loads(text)
     names = [f.name for f in dataclasses.fields(TimeModelData) if f.name not in _META]
