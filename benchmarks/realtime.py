@@ -43,18 +43,11 @@ def _clocks():
 
 
 def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps):
-    from fmpy.fmi2 import FMU2Slave
+    from fmu.host import Instance
 
-    vr = {v.name: v.valueReference for v in description.modelVariables}
-    outputs = [vr[v.name] for v in description.modelVariables if v.causality == "output"]
-    fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
-                    modelIdentifier=description.coSimulation.modelIdentifier, instanceName="realtime")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setReal([vr["airspeed"], vr["initial_pitch_rate"]], [speed, pitch_rate])
-    fmu.setBoolean([vr["nonlinear"], vr["rigid_body"]], [True, True])
-    fmu.exitInitializationMode()
+    inst = Instance(description, unzipped, "realtime", {"airspeed": speed, "initial_pitch_rate": pitch_rate,
+                                                        "nonlinear": True, "rigid_body": True})
+    fmu, outputs = inst.fmu, [inst.vr[n] for n in inst.outputs]
     y = np.empty((n_steps, len(outputs)))
     w0, p0 = _clocks()
     t = 0.0
@@ -63,10 +56,8 @@ def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps):
         t = (k + 1) * step
         y[k] = fmu.getReal(outputs)
     w1, p1 = _clocks()
-    fmu.terminate()
-    fmu.freeInstance()
-    names = [v.name for v in description.modelVariables if v.causality == "output"]
-    return w1 - w0, p1 - p0, y, names
+    inst.free()
+    return w1 - w0, p1 - p0, y, inst.outputs
 
 
 def _direct_run(unzipped, speed, pitch_rate, step, n_steps):

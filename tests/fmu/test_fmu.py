@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 
 from fmu.model_description import UNITS
 
-from fmu_instance import Instance
+from fmu.host import Instance
 
 PARAMS = {"airspeed": 20.0, "initial_pitch_rate": 0.02, "initial_q1_rate": 0.3}
 OUTPUTS = ["tip_deflection", "tip_twist", "pitch_angle", "pitch_rate", "angle_of_attack", "altitude",
@@ -171,11 +171,9 @@ def test_a_bad_parameter_is_an_error_logged_by_name_and_the_instance_can_be_free
 
 
 _FAILED_CYCLES = """
-import sys
-sys.path.insert(0, TESTS)
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmu_instance import Instance
+from fmu.host import Instance
 md = read_model_description(UNZIPPED)
 for k in range(30):
     inst = Instance(md, UNZIPPED, f"bad{k}", {"airspeed": 50.0}, logger=lambda *m: None)
@@ -193,9 +191,8 @@ def test_failed_instances_freed_one_after_another_do_not_crash_the_host(fmu_unzi
     (with pythonfmu's fmi2Fatal path the third such free crashed the process)."""
     import subprocess
     import sys
-    from pathlib import Path
 
-    code = f"TESTS = {str(Path(__file__).parent)!r}\nUNZIPPED = {str(fmu_unzipped)!r}\n" + _FAILED_CYCLES
+    code = f"UNZIPPED = {str(fmu_unzipped)!r}\n" + _FAILED_CYCLES
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stdout.strip().endswith("ok"), (out.returncode, out.stderr[-2000:])
 

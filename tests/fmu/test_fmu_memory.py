@@ -9,7 +9,7 @@ instantiation, fmpy its function pointers (fmu/README.md)."""
 import numpy as np
 import pytest
 
-from fmu_instance import Instance
+from fmu.host import Instance
 
 
 def _rss_mb() -> float:

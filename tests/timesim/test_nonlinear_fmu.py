@@ -19,9 +19,9 @@ from simulator.timesim.tables_io import load_tables
 @pytest.mark.slow
 def test_nonlinear_fmu_equals_the_direct_simulation(tmp_path):
     from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
 
     from fmu.build import FmuSettings, build_fmu
+    from fmu.host import Instance
 
     path = build_fmu(FmuSettings(speeds=(28.0, 32.0), cases=(Case.NONLINEAR_INTEGRATED,), default_speed=30.0),
                      tmp_path / "fmu")
@@ -30,32 +30,20 @@ def test_nonlinear_fmu_equals_the_direct_simulation(tmp_path):
     speed, pitch_rate, dt = 30.5, 0.05, 0.01
     inputs = [{"elevon": 0.005 if k >= 20 else 0.0, "gust_velocity": 0.2 if 40 <= k < 60 else 0.0}
               for k in range(100)]
-    vr = {v.name: v.valueReference for v in description.modelVariables}
-    names = [v.name for v in description.modelVariables if v.causality == "output"]
-    fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
-                    modelIdentifier=description.coSimulation.modelIdentifier, instanceName="nonlinear")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setReal([vr["airspeed"], vr["initial_pitch_rate"]], [speed, pitch_rate])
-    fmu.setBoolean([vr["nonlinear"], vr["rigid_body"]], [True, True])
-    fmu.exitInitializationMode()
+    inst = Instance(description, unzipped, "nonlinear", {"airspeed": speed, "initial_pitch_rate": pitch_rate,
+                                                          "nonlinear": True, "rigid_body": True})
+    names = inst.outputs
 
     def steps(first, last):
-        out = []
-        for k in range(first, last):
-            fmu.setReal([vr["elevon"], vr["gust_velocity"]], [inputs[k]["elevon"], inputs[k]["gust_velocity"]])
-            fmu.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
-            out.append(fmu.getReal([vr[n] for n in names]))
-        return np.array(out)
+        inst.time = first * dt
+        return np.array([inst.step(dt, inputs[k]) for k in range(first, last)])
 
     head = steps(0, 50)
-    state = fmu.getFMUstate()
+    state = inst.fmu.getFMUstate()
     tail = steps(50, 100)
-    fmu.setFMUstate(state)
+    inst.fmu.setFMUstate(state)
     repeat = steps(50, 100)
-    fmu.terminate()
-    fmu.freeInstance()
+    inst.free()
     assert np.array_equal(repeat, tail)
     fmu_out = np.vstack([head, tail])
 

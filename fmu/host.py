@@ -1,4 +1,5 @@
-"""Driving FlexWing.fmu step by step through fmpy's FMI 2.0 co-simulation interface."""
+"""Driving FlexWing.fmu step by step through fmpy's FMI 2.0 co-simulation interface (scripts,
+benchmarks and tests; ``fmpy.simulate_fmu`` runs whole simulations)."""
 
 import numpy as np
 from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
@@ -24,6 +25,7 @@ class Instance:
     def __init__(self, description, unzipped, name="flexwing", parameters=None, logger=None):
         self.vr = {v.name: v.valueReference for v in description.modelVariables}
         self.outputs = [v.name for v in description.modelVariables if v.causality == "output"]
+        self._output_vr = [self.vr[n] for n in self.outputs]
         self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
                              modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
         self.callbacks = None if logger is None else recording_callbacks(logger)   # kept alive with the instance
@@ -39,11 +41,13 @@ class Instance:
         self.time = 0.0
 
     def read(self):
-        return np.array(self.fmu.getReal([self.vr[n] for n in self.outputs]))
+        """(n_outputs,) the outputs, in ``self.outputs``' order."""
+        return np.array(self.fmu.getReal(self._output_vr))
 
     def step(self, h, inputs=None):
-        for key, value in (inputs or {}).items():
-            self.fmu.setReal([self.vr[key]], [float(value)])
+        """Set ``inputs`` (name -> value), step by ``h`` [s], return the outputs."""
+        if inputs:
+            self.fmu.setReal([self.vr[k] for k in inputs], [float(v) for v in inputs.values()])
         self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
         self.time += h
         return self.read()
