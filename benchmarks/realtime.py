@@ -6,12 +6,14 @@ nonlinear`) near its body-freedom-flutter onset (30 m/s, sea level) flies free a
 initial pitch rate, its outputs read at every communication step.  The FMU is stepped through
 fmpy's FMI 2.0 co-simulation interface (doStep, then getReal of every output); the direct run
 is :func:`simulator.timesim.nonlinear_simulation.simulation` on the FMU's own tables (set_inputs,
-advance, outputs).  Each is run ``--repeats`` times and the fastest run counts (the machine may
-be shared); wall-clock and process time are both reported.
+advance, outputs).  The two are run in ``--repeats`` back-to-back pairs (the machine may be
+shared: both runs of a pair see the same load); the overhead ratio is the median over the pairs
+of the FMU's wall-clock time over the direct run's, with its quartiles, and the real-time
+factors are those of the fastest runs; process time is reported too.
 
-    real_time_factor    simulated seconds per wall-clock second through the FMU
-    fmu_overhead_ratio  the FMU's time over the direct simulation's
-    steps_per_s         communication steps per wall-clock second through the FMU
+    real_time_factor    simulated seconds per wall-clock second through the FMU (fastest run)
+    fmu_overhead_ratio  the FMU's time over the direct simulation's (median over the pairs)
+    steps_per_s         communication steps per wall-clock second through the FMU (fastest run)
 
 Usage: ``python benchmarks/realtime.py [--json] [--fmu FlexWing.fmu] [--step 0.01]
 [--duration 10] [--speed 30]``; without ``--fmu`` the FMU is built first (identifies the wing
@@ -92,7 +94,7 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=float, default=10.0, help="simulated time [s] (default 10)")
     ap.add_argument("--speed", type=float, default=30.0, help="airspeed [m/s] (default 30)")
     ap.add_argument("--pitch-rate", type=float, default=0.02, help="initial pitch rate [rad/s]")
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=11, help="back-to-back FMU / direct pairs (default 11)")
     args = ap.parse_args(argv)
     from fmpy import extract, read_model_description
 
@@ -102,9 +104,11 @@ def main(argv=None) -> int:
         unzipped = extract(str(path), unzipdir=str(Path(tmp) / "unzipped"))
         n = int(round(args.duration / args.step))
         fmu_best = direct_best = None
+        ratios = []
         for _ in range(args.repeats):
             f = _fmu_run(description, unzipped, args.speed, args.pitch_rate, args.step, n)
             d = _direct_run(unzipped, args.speed, args.pitch_rate, args.step, n)
+            ratios.append(f[0] / d[0])
             fmu_best = f if fmu_best is None or f[0] < fmu_best[0] else fmu_best
             direct_best = d if direct_best is None or d[0] < direct_best[0] else direct_best
     fw, fp, fy, fnames = fmu_best
@@ -113,7 +117,9 @@ def main(argv=None) -> int:
     scale = np.maximum(np.abs(dy[:, cols]).max(axis=0), 1e-12)
     difference = float((np.abs(fy - dy[:, cols]) / scale).max())
     simulated = n * args.step
-    out = {"real_time_factor": simulated / fw, "fmu_overhead_ratio": fw / dw, "steps_per_s": n / fw,
+    q1, median, q3 = (float(v) for v in np.percentile(ratios, [25, 50, 75]))
+    out = {"real_time_factor": simulated / fw, "fmu_overhead_ratio": median, "steps_per_s": n / fw,
+           "fmu_overhead_ratio_quartiles": [q1, q3], "fmu_overhead_ratio_fastest_runs": fw / dw,
            "real_time_factor_process": simulated / fp, "fmu_overhead_ratio_process": fp / dp,
            "direct_real_time_factor": simulated / dw, "fmu_overhead_us_per_step": 1e6 * (fw - dw) / n,
            "communication_step_s": args.step,
@@ -127,7 +133,8 @@ def main(argv=None) -> int:
         print(f"  through the FMU (fmpy): real-time factor {out['real_time_factor']:.1f} "
               f"(process time {out['real_time_factor_process']:.1f}), {out['steps_per_s']:.0f} steps/s")
         print(f"  direct Python:          real-time factor {out['direct_real_time_factor']:.1f}")
-        print(f"  FMU overhead ratio {out['fmu_overhead_ratio']:.3f} (process time "
+        print(f"  FMU overhead ratio {out['fmu_overhead_ratio']:.3f} (median of {args.repeats} pairs, quartiles "
+              f"{q1:.3f}-{q3:.3f}; fastest runs {out['fmu_overhead_ratio_fastest_runs']:.3f}, process time "
               f"{out['fmu_overhead_ratio_process']:.3f}), {out['fmu_overhead_us_per_step']:.0f} us per step; "
               f"outputs differ by {difference:.1e} of their range")
     return 0
