@@ -36,7 +36,7 @@ from .exponential import ExponentialStepper
 from .inputs import TIME_RESOLUTION, Hold, SampledInputs
 from .model import SOURCES, STANDARD_GRAVITY, TimeModel, TimeModelData
 from .nonlinear import AttitudeRemainder, PolynomialRemainder, Remainder, StructuralRemainder, WingBlocks
-from .simulation import Simulation
+from .simulation import Simulation, check_finite
 
 __all__ = ["NonlinearTimeModel", "nonlinear_time_model", "remainder_of", "exact_structure", "NonlinearSimulationState", "NonlinearSimulation",
            "simulation", "default_step"]
@@ -251,7 +251,9 @@ class NonlinearSimulation:
         bps = bps[bps <= t_end + TIME_RESOLUTION]
         stop = max(anchor, float(bps[-1]) if bps.size else anchor)
         if stop > self.grid_time + TIME_RESOLUTION:
-            self.x = self._integrate(self.grid_time, self.x, stop)
+            x = self._integrate(self.grid_time, self.x, stop)
+            check_finite(x, self.grid_time, stop)
+            self.x = x
             self.grid_time = stop
         self.time = float(t_end)
         self.inputs.forget_before(self.grid_time - self._max_delay)

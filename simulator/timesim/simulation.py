@@ -18,7 +18,20 @@ from .discretisation import Propagator
 from .inputs import Hold, SampledInputs
 from .model import SOURCES, TimeModel
 
-__all__ = ["SimulationState", "Simulation", "simulate"]
+__all__ = ["SimulationDiverged", "SimulationState", "Simulation", "simulate", "check_finite"]
+
+
+class SimulationDiverged(ArithmeticError):
+    """The state left the floating-point range (the message names the time): the motion grew
+    without bound, or the integration failed; no state is returned."""
+
+
+def check_finite(x: np.ndarray, t_from: float, t_to: float) -> None:
+    """Raise :class:`SimulationDiverged` when the state ``x`` reached at ``t_to`` [s] from
+    ``t_from`` has a non-finite entry."""
+    if not np.isfinite(x).all():
+        raise SimulationDiverged(f"the state is no longer finite between t = {t_from:.6g} s and "
+                                 f"{t_to:.6g} s: the motion diverged beyond the floating-point range")
 
 
 @dataclass(frozen=True)
@@ -75,6 +88,7 @@ class Simulation:
             x = x + self._jump(a)
             u, r = self.inputs.channel_values(a, ch)
             x = self.propagator.advance(x, b - a, u, r)
+        check_finite(x, self.time, t_end)
         self.x = x
         self.time = float(t_end)
         self.inputs.forget_before(self.time - self._max_delay)

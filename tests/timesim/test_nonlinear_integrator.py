@@ -98,3 +98,24 @@ def test_factory_picks_the_linear_simulation_for_linear_data(integrated_tables):
     model = time_model(integrated_tables[0])
     assert not model.data.nonlinear
     assert type(simulation(model)) is Simulation
+
+
+def test_a_diverged_state_is_reported_not_returned(model_32, integrated_tables):
+    """A state that leaves the floating-point range raises SimulationDiverged naming the time,
+    for the nonlinear integration (a bending rate far beyond the ROM's range: the cubic
+    stiffness overflows within steps) and the linear one (the 36 m/s model, above its onset,
+    started at 1e300: its growth overflows within seconds); the stored state stays the last
+    finite one."""
+    from simulator.timesim.simulation import SimulationDiverged
+
+    sim = simulation(model_32, x0=model_32.velocity_state("first wing bending", 1e6))
+    with np.errstate(all="ignore"), pytest.raises(SimulationDiverged, match="no longer finite"):
+        for k in range(1, 1001):
+            sim.advance(0.01 * k)
+    assert np.isfinite(sim.x).all()
+    linear = time_model(integrated_tables[1])
+    sim = simulation(linear, x0=1e300 * linear.velocity_state("pitch", 1.0))
+    with np.errstate(all="ignore"), pytest.raises(SimulationDiverged, match="no longer finite"):
+        for k in range(1, 1001):
+            sim.advance(0.1 * k)
+    assert np.isfinite(sim.x).all()
