@@ -12,7 +12,10 @@ another.  The held-out cases (``VALIDATION_LOADS`` and the frozen ``TEST_LOADS``
 tagged with its "set") are distributed follower lift with pitching moments, chordwise loads and
 point loads along the span; "in_training" says whether a case's load is (to a cosine of 0.999)
 one of the training loads.  ``--seeds N`` identifies with the training draws seed 0..N-1 and
-reports each one's worst errors per set ("worst_by_seed").  ``--conservative`` measures the
+reports each one's worst errors per set ("worst_by_seed").  ``--oracle`` also refits the cubic on
+the training states plus the FE states of the held-out loads themselves ("oracle_worst"): no
+training design can do better than that fit in this basis, so it separates what the cubic form
+and the basis can carry from what the training loads miss.  ``--conservative`` measures the
 conservative (strain-energy) ROM of :mod:`simulator.rom.energy` instead of the regression ROM.
 """
 
@@ -28,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simulator.rom.identify import IdentificationSettings, fit_rom, identify_rom
+from simulator.rom.identify import IdentificationSettings, fit_rom, identify_rom, solve_training_states
 from simulator.rom.model import RomNonConvergenceError
 from simulator.rom.validation import compare_static, compare_tangent_frequencies, scale_to_tip_deflection
 from simulator.structure.assembly import Constraints
@@ -151,6 +154,27 @@ def worst_errors(cases: list[dict]) -> dict:
     return out
 
 
+def oracle_worst(mesh: BeamMesh, fixed: np.ndarray, ident, held_out: dict, settings: IdentificationSettings,
+                 fractions=(0.1, 0.2, 0.3, 0.4)) -> dict:
+    """Worst held-out errors per set of the cubic refitted on the training states plus the FE
+    states of every held-out load at 9 levels up to 45 % of the span (an in-sample fit: the best
+    the basis and the cubic form carry, whatever the training loads)."""
+    loads = np.array([scale_to_tip_deflection(mesh, fixed, f, 0.45) for _, f in held_out.values()])
+    wide = dataclasses.replace(settings, increments_per_case=9, envelope_twist=1.0,
+                               envelope_deflection=10.0, envelope_chord=1.0)
+    extra, _ = solve_training_states(mesh, fixed, loads, wide)
+    d = ident.data
+    both = dataclasses.replace(
+        d, displacement=np.vstack([d.displacement, extra.displacement]),
+        nodal_load=np.vstack([d.nodal_load, extra.nodal_load]),
+        load_factor=np.concatenate([d.load_factor, extra.load_factor]),
+        case=np.concatenate([d.case, extra.case + d.case.max() + 1]),
+        tip_deflection=np.concatenate([d.tip_deflection, extra.tip_deflection]))
+    rom, *_ = fit_rom(mesh, fixed, both, settings)
+    cases, _, _ = held_out_cases(mesh, fixed, rom, held_out, fractions, ident.case_loads)
+    return worst_errors(cases)
+
+
 def seed_scatter(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_load, settings: IdentificationSettings,
                  seeds, fractions=(0.1, 0.2, 0.3, 0.4)) -> dict:
     """Worst held-out errors per set of ROMs identified with other random training draws.
@@ -230,6 +254,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=0, metavar="N",
                     help="also identify with the training draws seed 0..N-1 and report each one's"
                          " worst held-out errors per set (adds 'worst_by_seed' to the JSON)")
+    ap.add_argument("--oracle", action="store_true",
+                    help="also refit on the training plus the held-out states (adds 'oracle_worst')")
     ap.add_argument("--conservative", action="store_true",
                     help="identify the conservative (strain-energy) ROM, IdentificationSettings("
                          "conservative=True), instead of the regression of Eq. 6")
@@ -245,13 +271,17 @@ def main(argv=None) -> int:
         wing = f"right wing of {args.model or 'the built-in model'} (vortex-lattice test loads)"
     settings = IdentificationSettings(conservative=args.conservative)
     res = run_benchmark(mesh, fixed, chord, aero_load=aero_load, settings=settings)
+    if args.oracle:
+        ident = identify_rom(mesh, fixed, aero_load, settings)
+        res["oracle_worst"] = oracle_worst(mesh, fixed, ident, held_out_loads(mesh, chord), settings)
     if args.seeds:
         others = [s for s in range(args.seeds) if s != settings.seed]
         res["worst_by_seed"] = {str(settings.seed): res["worst"]} if settings.seed < args.seeds else {}
         res["worst_by_seed"].update(seed_scatter(mesh, fixed, chord, aero_load, settings, others))
     if args.json:
         keys = (("conservative", "cases", "worst", "identify_s", "identification_timings", "fit_residual",
-                 "fe_solve_s", "rom_solve_s", "tangent_frequencies") + (("worst_by_seed",) if args.seeds else ()))
+                 "fe_solve_s", "rom_solve_s", "tangent_frequencies") + (("worst_by_seed",) if args.seeds else ())
+                + (("oracle_worst",) if args.oracle else ()))
         print(json.dumps({k: res[k] for k in keys}, indent=1))
         return 0
     kind = "conservative (strain-energy)" if res["conservative"] else "regression (Eq. 6)"
@@ -286,6 +316,9 @@ def main(argv=None) -> int:
                                         if r["rom_failures"] else ""))
             print(f"  seed {seed} {set_name:10s}: worst error to 30 % (defl/twist/fore) "
                   f"{cell(row['to_30pct'])}, at 40 % {cell(row['at_40pct'])}")
+    for set_name, row in res.get("oracle_worst", {}).items():
+        print(f"  oracle fit (training + held-out states) {set_name:10s}: worst to 30 % {cell(row['to_30pct'])},"
+              f" at 40 % {cell(row['at_40pct'])}")
     print(f"  force + tangent evaluation: {res['force_tangent_us']:.1f} us")
     print(f"  static solves: FE {res['fe_solve_s']:.2f} s, ROM {res['rom_solve_s']:.3f} s "
           f"(ROM {res['rom_fe_speed_ratio']:.0f}x faster)")

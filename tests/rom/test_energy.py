@@ -150,15 +150,17 @@ def test_the_conservative_flag_is_saved_and_a_version_3_file_reads_as_non_conser
 @pytest.fixture(scope="module")
 def tapered_conservative():
     """(wing, Identification) of the conservative ROM of the tapered test wing (tests/rom/wings.py)
-    with its strip-theory test loads, default settings otherwise."""
-    from simulator.rom.identify import IdentificationSettings, identify_rom
+    with its strip-theory test loads of Eq. 7 (``load_family="aero"``, on which the implicit
+    condensation design was measured: with the generic loads its static solve meets a spurious
+    limit point at 10 % of the span), default settings otherwise."""
+    from simulator.rom.identify import IdentificationSettings, LoadFamily, identify_rom
 
     from .strip_aero import strip_theory_load
     from .wings import tapered_wing
 
     w = tapered_wing()
     return w, identify_rom(w.mesh, w.fixed, strip_theory_load(w.mesh, w.chord),
-                           IdentificationSettings(conservative=True))
+                           IdentificationSettings(conservative=True, load_family=LoadFamily.AERO))
 
 
 def test_identified_rom_is_conservative(tapered_conservative):
@@ -179,7 +181,10 @@ def test_identified_rom_is_conservative(tapered_conservative):
         grad = np.array([(rom.strain_energy(q + h[j] * e) - rom.strain_energy(q - h[j] * e)) / (2 * h[j])
                          for j, e in enumerate(np.eye(rom.n_modes))])
         F = rom.internal_force(q)
-        np.testing.assert_allclose(grad, F, rtol=0, atol=1e-6 * np.abs(F).max())
+        # central differences: truncation ~h^2 (1e-12 relative) plus the rounding of the
+        # energy, eps |U| / h_j, which is large for the stiff static-correction coordinate
+        rounding = 16 * np.finfo(float).eps * abs(rom.strain_energy(q)) / h
+        np.testing.assert_array_less(np.abs(grad - F), 1e-6 * np.abs(F).max() + rounding)
         w, total = loop_work(rom.internal_force, q, 0.3 * scale * rng.uniform(-1, 1, q.size),
                              0.3 * scale * rng.uniform(-1, 1, q.size))
         assert abs(w) < 1e-10 * total

@@ -63,22 +63,36 @@ def test_original_validation_loads_to_specification_at_10_percent(comparisons, n
     assert np.all(c.rel_error < 0.02), np.round(100 * c.rel_error, 2)
 
 
-@pytest.mark.xfail(strict=True, reason="known shortfall: on the calibrated wing (1 g = 3.5-4.4 % "
-                   "of the span, 20-40 % = 6-11 g, FE tip twist 2-9 deg, beyond the training "
-                   "envelope's 5 deg) the tip twist is 2-22 % off from 20 % up, and one nose-down "
-                   "case meets a limit point of the ROM (benchmarks/rom_vs_fe.py --model --seeds 5)")
-@pytest.mark.parametrize("which", ["validation", "test"])
-def test_validation_and_test_sets(comparisons, which):
-    """Every held-out case of each set (VALIDATION_LOADS, and the frozen TEST_LOADS on which no
-    setting was chosen) at 10-40 % of the span, to the specification."""
+def _failures(comparisons, which, fractions):
     bad = []
     for (set_name, name, frac), c in comparisons.items():
-        if set_name != which:
+        if set_name != which or frac not in fractions:
             continue
         if isinstance(c, Exception):
             bad.append(f"{name} @ {frac:.0%}: {c}")
         elif np.any(c.rel_error >= _limit(frac)):
             bad.append(f"{name} @ {frac:.0%}: {np.round(100 * c.rel_error, 2)} %")
+    return bad
+
+
+@pytest.mark.parametrize("which", ["validation", "test"])
+def test_validation_and_test_sets_to_20_percent(comparisons, which):
+    """Every held-out case of each set (VALIDATION_LOADS, and the frozen TEST_LOADS on which no
+    setting was chosen) at 10 and 20 % of the span (on the calibrated wing about 2.5 and 6 g):
+    deflection, twist and foreshortening within 2 %."""
+    bad = _failures(comparisons, which, (0.1, 0.2))
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.xfail(strict=True, reason="known shortfall: at 30 % of the span (9 g) the tip twist of "
+                   "the cases with concentrated tip chord forces or mid-span torques is 2.5-3.0 % "
+                   "off (the cubic refitted on the held-out states themselves still misses 2.4 %), "
+                   "and at 40 % the ROM meets spurious bifurcations of the lateral-torsional mode "
+                   "(benchmarks/rom_vs_fe.py --model --seeds 5 --oracle)")
+@pytest.mark.parametrize("which", ["validation", "test"])
+def test_validation_and_test_sets_at_30_and_40_percent(comparisons, which):
+    """As above at 30 % (2 %) and 40 % (5 %) of the span."""
+    bad = _failures(comparisons, which, (0.3, 0.4))
     assert not bad, "\n".join(bad)
 
 
@@ -140,16 +154,20 @@ def test_tip_torque_attachment_mode_gives_the_fe_linear_tip_twist(flying_wing, f
     assert not np.any(rom.E2[static]) and not np.any(rom.E3[static])
 
 
-def test_lift_beyond_the_training_loads_is_reported_outside_the_envelope(flying_wing, flying_wing_rom):
-    """Reference: the training cases reach a linear tip deflection of
-    IdentificationSettings.max_tip_deflection x semispan at most.  The 1 g lift scaled beyond that
-    (in steps, until the ROM's static solution leaves the range of its training states) must make
-    the solve say so, naming a coordinate, instead of returning the state silently."""
+def test_twist_beyond_the_training_loads_is_reported_outside_the_envelope(flying_wing, flying_wing_rom):
+    """Reference: the range of each coordinate over the training states (the stored envelope).
+    The 1 g lift scaled to 20 % of the span plus a nose-up tip torque of growing linear tip twist
+    (0.1-0.6 rad, far beyond the training loads' twist): the first converged ROM state outside
+    the envelope must make the solve warn, naming a coordinate, instead of returning the state
+    silently.  (Scaling the lift alone no longer leaves the envelope: the generic training loads
+    reach 55 % of the span, and beyond 40 % the ROM meets a spurious bifurcation first.)"""
     from simulator.aero.air_loads import lift_distribution
     from simulator.rom.envelope import EnvelopePolicy, RomEnvelopeWarning, envelope_excess
-    from simulator.rom.identify import IdentificationSettings
+    from simulator.rom.identify import tip_attachment_loads
     from simulator.rom.model import RomNonConvergenceError, follower_modal_load
+    from simulator.rom.response import tip_response, wing_axes
     from simulator.structure.inertia import mass_properties
+    from simulator.structure.statics import StaticLoad, solve_linear_static
 
     model, stick = flying_wing
     weight = mass_properties(stick.mesh).mass * 9.80665
@@ -158,17 +176,18 @@ def test_lift_beyond_the_training_loads_is_reported_outside_the_envelope(flying_
     rom = flying_wing_rom
     wing = component_mesh(stick, Role.RIGHT_WING)
     fixed = Constraints.clamped(wing, 0).fixed
-    top = IdentificationSettings().max_tip_deflection
-    for factor in (1.0, 1.1, 1.2, 1.3, 1.4, 1.5):
-        load = follower_modal_load(rom, scale_to_tip_deflection(wing, fixed, lift, factor * top,
-                                                                nonlinear=False))
+    torque = tip_attachment_loads(wing, fixed)[:, 0].reshape(-1, 6)
+    lin = solve_linear_static(wing, fixed, StaticLoad(follower=torque))
+    twist_per_unit = tip_response(wing_axes(wing, fixed), lin.displacement, lin.rotation_vector).twist
+    base = scale_to_tip_deflection(wing, fixed, lift, 0.2, nonlinear=False)
+    for twist in (0.1, 0.2, 0.3, 0.4, 0.6):
+        load = follower_modal_load(rom, base + torque * twist / twist_per_unit)
         try:
             q = rom.solve_static(load, envelope=EnvelopePolicy.IGNORE).q
         except RomNonConvergenceError:
-            break
+            continue  # failing clearly is fine; a silent state outside the envelope is not
         if envelope_excess(rom.envelope, rom.labels, q):
             with pytest.warns(RomEnvelopeWarning, match="|".join(rom.labels)):
                 rom.solve_static(load)
             return
-    pytest.fail(f"no converged ROM state outside the training envelope up to {factor} x the "
-                "largest training load")
+    pytest.fail("no converged ROM state outside the training envelope up to 0.6 rad of linear tip twist")
