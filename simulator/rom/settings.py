@@ -220,7 +220,11 @@ class IdentificationSettings:
                                  condensed energy in q = P_K u.  Measured on the tapered test
                                  wing (seed 0): energy-fit residual 3 % with these states, 26 %
                                  with the follower test loads' states (which are not a gradient
-                                 in these coordinates)
+                                 in these coordinates).  Measured with load_family "aero" and
+                                 envelope_twist 5 deg (as tests/timesim/test_nonlinear_energy.py
+                                 and benchmarks/rom_vs_fe.py --conservative use it): with the
+                                 generic loads or the 15 deg envelope, the flying wing's quartic
+                                 energy is unbounded below already at 20 % of the span
     condensation_sign_flip     : share of the condensation loads' lambda_j (other than the first
                                  flap mode's) given the opposite sign, so that the amplitudes of
                                  the higher modes are not tied to the first's (both signs of
