@@ -162,7 +162,9 @@ class IdentificationSettings:
     min_tip_deflection         : smallest one (cases are spread between the two)
     increments_per_case        : continuation levels per case = samples per case
     sample_margin              : samples / unknowns per equation, and load cases (rays) / cubic
-                                 monomials
+                                 monomials (default 2: with 1 the worst twist to 30 % of the
+                                 five training draws spread over 1.4-6.5 %, and some draws met
+                                 spurious bifurcations at 40 %; docs/rom_training.md)
     negative_fraction          : share of cases with the load reversed
     perturbed_fraction         : share of cases with modal perturbation forces added
     tip_load_fraction          : share of cases with random follower tip loads added (tip force,
@@ -256,7 +258,7 @@ class IdentificationSettings:
     max_tip_deflection: float = 0.55
     min_tip_deflection: float = 0.15
     increments_per_case: int = 4
-    sample_margin: float = 1.0
+    sample_margin: float = 2.0
     negative_fraction: float = 0.25
     perturbed_fraction: float = 0.8
     tip_load_fraction: float = 0.8

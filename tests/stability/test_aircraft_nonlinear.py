@@ -18,7 +18,9 @@ from simulator.stability.fe_linearise import fe_linearise
 from simulator.stability.linearise import LinearisationSettings, linearise
 from simulator.stability.study import StudySettings, study_trim_model, trim_sweep
 
-SPEEDS = np.linspace(44.0, 54.0, 5)        # m/s around the flutter speed (49 m/s)
+# m/s around the flutter speed (49 m/s); 1.25 m/s apart: between 49 and 51.5 m/s the flutter
+# root's frequency crosses the neighbouring 25 Hz root's, and 2.5 m/s steps lost the branch
+SPEEDS = np.linspace(44.0, 54.0, 9)
 
 
 @pytest.fixture(scope="module")
