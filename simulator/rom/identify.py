@@ -29,7 +29,7 @@ Procedure (:func:`identify_rom`)
    F_k = Phi^T f_ext,k with f_ext the follower loads turned to the converged state, and the
    regression of E2, E3 on (q_k, F_k - E1 q_k) (:func:`fit_rom`).  The spanwise coordinates are
    slaved (see :func:`fit_rom`): the bending/torsion equations use monomials of the
-   bending/torsion coordinates only (the spanwise equations add q_span q_j q_l with
+   bending/torsion coordinates only (the spanwise equations add q_span1 q_j q_l with
    ``spanwise_quartic``).
 
 Also here: the enforced-displacement restoring force of the FE at the ROM configuration
@@ -238,7 +238,7 @@ def fit_rom(
     # q_span are collinear with bending-only ones in the bending equations, and derivatives off
     # the manifold are not determined by the data (spurious, even negative, tangent stiffness).
     # So the bending/torsion equations use monomials of the bending/torsion coordinates only; with
-    # spanwise_quartic the spanwise equations add q_span q_j q_l (j, l bending), which on the
+    # spanwise_quartic the spanwise equations add q_span1 q_j q_l (j, l bending), which on the
     # manifold are the quartic terms of the foreshortening (int (cos(theta) - 1) = -theta^2/2 +
     # theta^4/24 ...), but which also set the spanwise coordinates' own tangent stiffness.
     # Static corrections with "residual" coupling are residual flexibility only: their equations
@@ -268,6 +268,8 @@ def fit_rom(
         is_span = np.isin(np.arange(basis.n), span_idx)
         has_static = np.isin(t.cubic, static_idx).any(axis=1)
         one_span_cubic = (is_span[t.cubic].sum(axis=1) == 1) & ~has_static
+        # the quartic foreshortening through the first spanwise coordinate only (spanwise_quartic)
+        one_span_cubic &= np.isin(t.cubic, span_idx[:1]).any(axis=1)
         mask_span = mask | np.concatenate([np.zeros(t.n_quad, bool), one_span_cubic & settings.spanwise_quartic])
         reg_b = fit_nonlinear_stiffness(Q, B[:, bend_idx], tikhonov=settings.tikhonov, include=mask,
                                         weights=weights, labels=basis.labels)

@@ -134,13 +134,16 @@ class IdentificationSettings:
     spanwise_coupling          : "slaved" (monomials of the bending/torsion coordinates only: the
                                  spanwise coordinates enter linearly, driven by the bending) or
                                  "full" (every monomial, ill-determined off the data manifold)
-    spanwise_quartic           : with "slaved", also fit q_span q_j q_l (j, l bending) in the
-                                 spanwise equations (on the manifold the quartic terms of the
-                                 foreshortening).  Off by default: these terms are also the
-                                 spanwise coordinates' own tangent stiffness E1_ss + c q_j q_l,
-                                 and the fitted c drove it negative (-1e8 for span3 at 30-40 %
-                                 of the span on the flying wing), a spurious bifurcation of a
-                                 slaved coordinate that stopped the ROM's static solve
+    spanwise_quartic           : with "slaved", also fit q_span1 q_j q_l (j, l bending; the first
+                                 spanwise coordinate only) in the spanwise equations: on the
+                                 manifold the quartic terms of the foreshortening.  These terms
+                                 are also the spanwise coordinates' own tangent stiffness
+                                 E1_ss + c q_j q_l; with q_span_k q_j q_l of every spanwise
+                                 coordinate (nearly collinear columns) the fitted c drove it to
+                                 -1e8 (span3, 30-40 % of the span, flying wing), a spurious
+                                 bifurcation that stopped the ROM's static solve.  Without any,
+                                 the least-squares quadratic absorbs the quartic term and the
+                                 uniform wing's foreshortening at 10 % is 2.5 % off
     load_family                : "generic" (default) or "aero" (the seed paper's Eq. 7), the test
                                  loads of :mod:`simulator.rom.training_loads`.  Generic cases are
                                  follower loads of the families a wing carries: a distributed lift
@@ -250,7 +253,7 @@ class IdentificationSettings:
     static_correction_source: StaticCorrectionSource = StaticCorrectionSource.TIP
     spanwise_source: SpanwiseSource = SpanwiseSource.QUADRATIC
     spanwise_coupling: Coupling = Coupling.SLAVED
-    spanwise_quartic: bool = False
+    spanwise_quartic: bool = True
     load_family: LoadFamily = LoadFamily.GENERIC
     generic_twist_ratio: float = 0.4
     generic_chord_ratio: float = 0.06
