@@ -43,9 +43,10 @@ to third order in xi (:func:`taylor_remainder`, a cubic polynomial in the n case
 a few microseconds per evaluation instead of a Newton solve).  Cost, against the full ROM's
 static solution (CMS coordinates, body axes held) under a dead load that bends the tip from
 the 30 m/s trim (3.7 % of the semispan) by a further 5 / 10 / 20 % of the semispan: the tip
-deflection of the time model is 1.0 / 2.2 / 2.1 % short (the linear model's is 0.1 % off);
-condensing all the wing's higher coordinates nonlinearly as well would halve it, at the cost
-of a Newton solve in 11 coordinates per evaluation (tests/timesim/test_nonlinear_model.py).  The
+deflection of the time model is 0.2 / 1.1 / 3.4 % too large, where the linear model's is 0.7 /
+1.3 / 3.4 % too small (tests/timesim/test_nonlinear_model.py; the ROM of the generic test
+loads); condensing the wing's higher coordinates nonlinearly as well would remove the locking
+of their nonlinear response, at the cost of a Newton solve in 11 coordinates per evaluation.  The
 Taylor truncation itself is below 1e-4 of the remainder at a 1 % of semispan motion and 1.3 %
 at 30 %.
 

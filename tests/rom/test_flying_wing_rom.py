@@ -1,5 +1,5 @@
-"""The reference flying wing's right-wing ROM (identified with the vortex-lattice test loads of
-Eq. 7, as `flexwing run` does) against the full nonlinear corotational FE (the independent
+"""The reference flying wing's right-wing ROM (identified with the default generic follower test
+loads, as `flexwing run` does) against the full nonlinear corotational FE (the independent
 reference) on held-out follower loads -- elliptic or uniform lift with a distributed pitching
 moment plus tip forces, shapes and magnitudes not in the training set -- scaled to tip
 deflections of 10-40 % of the wing's span.  Specification: tip deflection, twist and
@@ -7,7 +7,7 @@ foreshortening within 2 % up to 30 % and within 5 % at 40 %.
 
 The training loads are a random draw (IdentificationSettings.seed); these tests hold the ROM of
 the default draw.  How much the twist errors move with the draw is measured, not tested:
-`python benchmarks/rom_vs_fe.py --model --seeds 3`."""
+`python benchmarks/rom_vs_fe.py --model --seeds 5`."""
 
 import numpy as np
 import pytest
@@ -63,14 +63,16 @@ def test_original_validation_loads_to_specification_at_10_percent(comparisons, n
     assert np.all(c.rel_error < 0.02), np.round(100 * c.rel_error, 2)
 
 
-def _failures(comparisons, which, fractions):
+def _failures(comparisons, which, fractions, measures=slice(None)):
+    """Cases of set ``which`` at ``fractions`` outside the specification in ``measures`` of
+    (deflection, twist, foreshortening), or unsolved."""
     bad = []
     for (set_name, name, frac), c in comparisons.items():
         if set_name != which or frac not in fractions:
             continue
         if isinstance(c, Exception):
             bad.append(f"{name} @ {frac:.0%}: {c}")
-        elif np.any(c.rel_error >= _limit(frac)):
+        elif np.any(c.rel_error[measures] >= _limit(frac)):
             bad.append(f"{name} @ {frac:.0%}: {np.round(100 * c.rel_error, 2)} %")
     return bad
 
@@ -84,14 +86,22 @@ def test_validation_and_test_sets_to_20_percent(comparisons, which):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.xfail(strict=True, reason="known shortfall: at 30 % of the span (9 g) the tip twist of "
-                   "the cases with concentrated tip chord forces or mid-span torques is 2.5-3.0 % "
-                   "off (the cubic refitted on the held-out states themselves still misses 2.4 %), "
-                   "and at 40 % the ROM meets spurious bifurcations of the lateral-torsional mode "
-                   "(benchmarks/rom_vs_fe.py --model --seeds 5 --oracle)")
+@pytest.mark.parametrize("which", ["validation", "test"])
+def test_deflection_and_foreshortening_at_30_and_40_percent(comparisons, which):
+    """At 30 % (9 g) and 40 % (11 g) of the span: every case solved, tip deflection and
+    foreshortening within 2 % and 5 %."""
+    bad = _failures(comparisons, which, (0.3, 0.4), measures=[0, 2])
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.xfail(strict=True, reason="known shortfall: the tip twist at 30 % of the span (9 g) is "
+                   "2.0-4.0 % off over five training draws, at 40 % 3.3-13.6 % (one case unsolved); "
+                   "the cubic refitted on the held-out states themselves still misses 2.9 and 4.9 %: "
+                   "the limit of the cubic in this basis, not of the training loads "
+                   "(benchmarks/rom_vs_fe.py --model --seeds 5 --oracle, docs/rom_training.md)")
 @pytest.mark.parametrize("which", ["validation", "test"])
 def test_validation_and_test_sets_at_30_and_40_percent(comparisons, which):
-    """As above at 30 % (2 %) and 40 % (5 %) of the span."""
+    """All three measures at 30 % (2 %) and 40 % (5 %) of the span."""
     bad = _failures(comparisons, which, (0.3, 0.4))
     assert not bad, "\n".join(bad)
 
