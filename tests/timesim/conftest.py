@@ -33,7 +33,7 @@ def nonlinear_trim_model(flying_wing, flying_wing_rom):
 @pytest.fixture(scope="session")
 def nonlinear_tables(nonlinear_trim_model):
     """TimeModelData of the nonlinear integrated case at 28 and 32 m/s, sea level (either side
-    of the body-freedom-flutter onset of this case, 30.05 m/s)."""
+    of the body-freedom-flutter onset of this case, 30.02 m/s)."""
     from simulator.stability.cases import Case
     from simulator.timesim.assemble import time_model_tables
 
