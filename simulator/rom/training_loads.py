@@ -98,7 +98,8 @@ def generic_load_cases(mesh: BeamMesh, fixed: np.ndarray, settings: Identificati
       ``generic_chord_ratio`` x the lift and a torque of up to half the distributed moment's twist.
 
     The case is then scaled to a linear tip deflection between ``min_tip_deflection`` and
-    ``max_tip_deflection`` of the semispan, a share ``negative_fraction`` reversed.  Why not the
+    ``max_tip_deflection`` of the semispan, a share ``negative_fraction`` reversed, and a share
+    ``tip_load_fraction`` gets the random tip loads of :func:`_tip_test_loads` on top.  Why not the
     Eq. 7 loads alone: their moment and twist follow the lift of the shape, so a torsionally soft
     wing's nose-down twisted states, and chordwise and point loads, lie outside them
     (docs/rom_training.md).
