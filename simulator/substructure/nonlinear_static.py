@@ -21,7 +21,7 @@ import numpy as np
 from simulator.model.aircraft import Role
 from simulator.rom.envelope import EnvelopePolicy, check_envelope
 from simulator.rom.model import NonlinearROM
-from simulator.structure.rotation import exp_so3
+from simulator.structure.rotation import exp_so3, skew
 from simulator.structure.stick_model import StickModel
 from simulator.substructure.aircraft import AssembledAircraft, mirror_dofs, mirror_rotations, rotate_nodal_loads
 
@@ -46,12 +46,20 @@ def _wing_nodes(stick: StickModel, role: Role) -> np.ndarray:
 
 
 def aircraft_state(
-    aircraft: AssembledAircraft, stick: StickModel, rom: NonlinearROM, eta: np.ndarray
+    aircraft: AssembledAircraft, stick: StickModel, rom: NonlinearROM, eta: np.ndarray,
+    *, nonlinear: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Node translations (n, 3) and rotations (n, 3, 3) of the state eta.
 
     Linear recovery everywhere, then the wings' interior part replaced by the ROM's nonlinear
-    recovery (translations and finite rotations) added to the root motion.
+    recovery (translations and finite rotations), carried by the finite rigid motion of the
+    root: x = x_root + R_root (r + u_interior), r the node's undeformed offset from the root
+    (the ROM is identified on the clamped wing, so its deformation is in the root's frame).
+    The constraint modes give the linear part of that rigid motion; the second-order rest
+    (R_root - I - [theta_root]x) r and the turn of the interior deflection R_root u_interior are
+    added (a root slope theta under a tip deflection w moves the tip inboard by theta w).
+    ``nonlinear=False``: the interior deflection added to the linear root motion (the linear
+    model's recovery, which keeps every node at its span station).
     """
     n = stick.mesh.n_nodes
     u = (aircraft.recovery @ eta).reshape(n, 6)
@@ -68,7 +76,14 @@ def aircraft_state(
         if role is Role.LEFT_WING:
             interior = mirror_dofs(interior)
             r_int = mirror_rotations(r_int)
-        disp[nodes] = root[:, :3] + interior[:, :3]
+        if nonlinear:
+            theta = u[nodes[0], 3:]
+            R_root = exp_so3(theta)
+            offset = stick.mesh.nodes[nodes] - stick.mesh.nodes[nodes[0]]
+            disp[nodes] = (root[:, :3] + offset @ (R_root - np.eye(3) - skew(theta)).T
+                           + interior[:, :3] @ R_root.T)
+        else:
+            disp[nodes] = root[:, :3] + interior[:, :3]
         rot[nodes] = exp_so3(root[:, 3:]) @ r_int
     return disp, rot
 
@@ -104,7 +119,7 @@ def solve_aircraft_static(
     for step in range(1, n_steps + 1):
         lam = step / n_steps
         for it in range(max_iter):
-            disp, rot = aircraft_state(aircraft, stick, rom, eta)
+            disp, rot = aircraft_state(aircraft, stick, rom, eta, nonlinear=nonlinear)
             load = lam * aircraft.generalised_force(rotate_nodal_loads(rot, f0).ravel())
             force = k @ eta
             tangent = k.copy()
@@ -130,5 +145,5 @@ def solve_aircraft_static(
     if nonlinear:
         for role, idx in aircraft.wing_coordinates.items():
             check_envelope(rom.envelope, rom.labels, eta[idx], envelope, f"{role.value} ROM state")
-    disp, rot = aircraft_state(aircraft, stick, rom, eta)
+    disp, rot = aircraft_state(aircraft, stick, rom, eta, nonlinear=nonlinear)
     return AircraftStaticSolution(eta, disp, rot, iterations, residual)

@@ -50,10 +50,10 @@ def test_one_g_tip_twist_within_2_percent_of_full_fe(one_g):
     assert rom.twist == pytest.approx(fe.twist, rel=0.02)
 
 
-@pytest.mark.xfail(strict=True, reason="known shortfall: on the calibrated wing (1 g tip deflection "
-                   "4.4 % of the span) the assembled ROM's 1 g tip foreshortening is 4.6 % short of "
-                   "the FE's (2.35 against 2.46 mm); it was -1.7 % on the first design (12 % at 1 g)")
 def test_one_g_tip_foreshortening_within_2_percent_of_full_fe(one_g):
+    """The wing's deformation turns with its root: the centre body's slope at the root moves the
+    bent wing's tip inboard by slope x tip deflection (4.7 % of the foreshortening at 1 g here,
+    so a small-rotation composition of root motion and wing deflection fails this test)."""
     _, fe, rom, _ = one_g
     assert rom.foreshortening == pytest.approx(fe.foreshortening, rel=0.02)
 
