@@ -181,10 +181,11 @@ def test_conservative_wing_rom_energy_at_20_percent_semispan(flying_wing, conser
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
-    "released from the static deflection of 30 % of the semispan (dead tip force 146 N), the "
-    "conservative ROM's own free vibration drives torsion4 to 20 times its training range "
-    "(-0.0175 against [-0.0009, 0.0005]) and diverges in finite time at 1.42 periods whatever "
-    "the step (T/1024, T/4096): its quartic energy is not bounded below there"))
+    "released from the static deflection of 30 % of the semispan (dead tip force 147 N), the "
+    "conservative ROM's own free vibration passes energy into coordinates its training states "
+    "barely excite (torsion4 to -0.036 against a training range [-0.0037, 0.0013], flap4 3.6 "
+    "times its range) and diverges at 16.5 periods: its quartic energy is not bounded below "
+    "there, although its Hessian is positive definite along the static path (+-30 %)"))
 def test_conservative_wing_rom_energy_at_30_percent_semispan(flying_wing, conservative_rom):
     """As above at 30 % of the semispan (the requirement)."""
     assert _wing_free_vibration(flying_wing, conservative_rom, 0.3) < 1e-4
