@@ -81,7 +81,7 @@ class IdentificationSettings:
     The measurements behind each default are in docs/rom_training.md, not here.
 
     Basis (:mod:`simulator.rom.basis`)
-    n_flap, n_chord, n_torsion : linear modes of each class (default 5, 2, 4)
+    n_flap, n_chord, n_torsion : linear modes of each class (default 5, 3, 4)
     mode_set                   : "decoupled_ritz" (default: Ritz modes in the span of the flap,
                                  chord and torsion modes of the wing with its section mass on the
                                  elastic axis) or "coupled" (the eigenmodes)
@@ -168,7 +168,7 @@ class IdentificationSettings:
     """
 
     n_flap: int = 5
-    n_chord: int = 2
+    n_chord: int = 3
     n_torsion: int = 4
     mode_set: LinearModeSet = LinearModeSet.DECOUPLED_RITZ
     n_spanwise: int = 3
@@ -185,7 +185,7 @@ class IdentificationSettings:
     max_tip_deflection: float = 0.55
     min_tip_deflection: float = 0.15
     increments_per_case: int = 4
-    sample_margin: float = 2.0
+    sample_margin: float = 3.0
     negative_fraction: float = 0.25
     perturbed_fraction: float = 0.8
     tip_load_fraction: float = 0.8

@@ -97,13 +97,28 @@ def _tip_rows(fm: FlightModel, tm: TrimModel, sel: np.ndarray) -> tuple[np.ndarr
     return np.vstack([deflection, twist]), trim_values
 
 
-def nonlinear_terms(fm: FlightModel, tm: TrimModel, sel: np.ndarray, gravity: float) -> dict:
+def refined_coordinates(rom, condense_above_hz: float) -> np.ndarray:
+    """(n_s,) indices of the wing coordinates condensed nonlinearly in the time model: the
+    spanwise ones, and every coordinate whose uncoupled frequency sqrt(E1_ii / M_ii) is above
+    twice the flight model's condensation cutoff.  The aircraft modes kept up to the cutoff hold
+    such a coordinate only through the static condensation, linear in the kept ones; its own
+    nonlinear response (e.g. the second and third chordwise modes' under the bent wing's
+    chordwise loads) must then come from its own equation, or it locks the bending
+    (:mod:`~simulator.timesim.nonlinear`)."""
+    freq = np.sqrt(np.clip(np.diag(rom.E1) / np.diag(rom.mass), 0.0, None)) / (2.0 * np.pi)
+    return np.array([i for i, label in enumerate(rom.labels)
+                     if label.startswith("span") or freq[i] > 2.0 * condense_above_hz], dtype=np.intp)
+
+
+def nonlinear_terms(fm: FlightModel, tm: TrimModel, sel: np.ndarray, gravity: float,
+                    condense_above_hz: float) -> dict:
     """The remainder's fields of :class:`TimeModelData` (:mod:`~simulator.timesim.nonlinear`)
     for the flight model ``fm`` about a nonlinear trim and the case selection ``sel``
     (n_flight, n): the wing blocks (one of weight 2 when the wings' coordinates coincide, as in
     symmetric flight), the trim's air loads and thrust along the stability axes (at the trim
-    they balance the weight: minus gravity's resultant) and the generalised gravity of the
-    elastic equations."""
+    they balance the weight: minus gravity's resultant), the generalised gravity of the
+    elastic equations, and the wing coordinates condensed nonlinearly
+    (:func:`refined_coordinates` with the flight model's cutoff ``condense_above_hz`` [Hz])."""
     ac, rom = tm.aircraft, tm.rom
     maps, q0 = [], []
     for role in (Role.RIGHT_WING, Role.LEFT_WING):
@@ -120,11 +135,11 @@ def nonlinear_terms(fm: FlightModel, tm: TrimModel, sel: np.ndarray, gravity: fl
     rigid_force = -(fm.test[:, :2].T @ g_body)
     test_e = fm.test[:, N_RIGID:] @ sel[N_RIGID:]
     gravity_force = gravity * np.stack([test_e.T @ tm.gravity[0].ravel(), test_e.T @ tm.gravity[2].ravel()])
-    spanwise = np.array([i for i, label in enumerate(rom.labels) if label.startswith("span")], dtype=np.intp)
+    refined = refined_coordinates(rom, condense_above_hz)
     blocks = WingBlocks(rom.E1, rom.E2, rom.E3, np.array(q0), np.array(maps), weights)
-    r2, r3 = taylor_remainder(StructuralRemainder(blocks, spanwise if spanwise.size else None))
+    r2, r3 = taylor_remainder(StructuralRemainder(blocks, refined if refined.size else None))
     return dict(wing_E1=rom.E1, wing_E2=rom.E2, wing_E3=rom.E3, wing_q0=blocks.q0, wing_maps=blocks.maps,
-                wing_weights=weights, wing_spanwise=spanwise.astype(float), remainder_E2=r2, remainder_E3=r3,
+                wing_weights=weights, wing_refined=refined.astype(float), remainder_E2=r2, remainder_E3=r3,
                 rigid_force=rigid_force, gravity_force=gravity_force)
 
 
@@ -164,7 +179,8 @@ def time_model_data(tm: TrimModel, case: Case, condition: FlightCondition, setti
         A0=rfa.A0, A1=rfa.A1, A2=rfa.A2, lags=rfa.lags, lag_roots=rfa.lag_roots, c_ref=c_ref,
         thrust_force=sel.T @ (fm.test.T @ thrust.ravel()), station_x=centres,
         rigid_rows=sel[:N_RIGID], tip_rows=tip_rows, tip_trim=tip_trim,
-        **(nonlinear_terms(fm, tm, sel, condition.gravity) if case.nonlinear else {}))
+        **(nonlinear_terms(fm, tm, sel, condition.gravity, settings.linearisation.condense_above_hz)
+           if case.nonlinear else {}))
     return data, state
 
 

@@ -71,8 +71,8 @@ class TimeModelData:
     wing_q0         : (n_b, n_w) trimmed wing coordinates of each distinct wing block
     wing_maps       : (n_b, n_w, n) wing coordinates per case coordinate
     wing_weights    : (n_b,) wings per block (2: both wings move alike)
-    wing_spanwise   : (n_s,) indices of the wing's spanwise coordinates, condensed nonlinearly
-                      (stored as floats)
+    wing_refined    : (n_s,) indices of the wing coordinates condensed nonlinearly (the spanwise
+                      ones and those above twice the condensation cutoff; stored as floats)
     remainder_E2, remainder_E3 : (n, n_quad(n)), (n, n_cubic(n)) the structural remainder's
                       Taylor terms in the case coordinates (what the simulation evaluates)
     rigid_force     : (2,) N, the trim's air loads and thrust along the stability x, z axes
@@ -106,7 +106,7 @@ class TimeModelData:
     wing_q0: np.ndarray | None = None
     wing_maps: np.ndarray | None = None
     wing_weights: np.ndarray | None = None
-    wing_spanwise: np.ndarray | None = None
+    wing_refined: np.ndarray | None = None
     remainder_E2: np.ndarray | None = None
     remainder_E3: np.ndarray | None = None
     rigid_force: np.ndarray | None = None
@@ -133,7 +133,7 @@ class TimeModelData:
 _ARRAYS = ("mass", "stiffness", "damping", "A0", "A1", "A2", "lags", "thrust_force", "station_x",
            "rigid_rows", "tip_rows", "tip_trim")
 _SCALARS = ("speed", "density", "alpha", "elevon", "thrust")
-NONLINEAR_FIELDS = ("wing_E1", "wing_E2", "wing_E3", "wing_q0", "wing_maps", "wing_weights", "wing_spanwise",
+NONLINEAR_FIELDS = ("wing_E1", "wing_E2", "wing_E3", "wing_q0", "wing_maps", "wing_weights", "wing_refined",
                     "remainder_E2", "remainder_E3", "rigid_force", "gravity_force")
 
 

@@ -31,7 +31,9 @@ and the relief of the foreshortening, and a spanwise coordinate that follows the
 linearly leaves the first one unbalanced (on the flying wing at 30 m/s the first bending
 frequency rises from 5.93 to 6.56 Hz at a 1.8 mm tip deflection, and the static response of the
 time model to a load that bends the tip by a further 5 % of the semispan is 5 % too large,
-beyond 10 % it has no solution).  So the spanwise coordinates ``s`` (``refine``) are condensed
+beyond 10 % it has no solution).  So the spanwise coordinates, and the wing coordinates whose
+own frequency is above twice the flight model's condensation cutoff
+(:func:`~simulator.timesim.assemble.refined_coordinates`), ``s`` (``refine``) are condensed
 nonlinearly: ``q = q0 + G xi + S s`` with ``S^T [F(q) - F(q0)] = S^T T(q0) G xi``, solved by
 Newton from s = 0 at each evaluation (:class:`StructuralRemainder`), which keeps ``s`` of
 second order in xi.  When ``S^T T(q0) G = 0`` (a wing clamped at rest, whose linear stiffness
@@ -43,10 +45,10 @@ to third order in xi (:func:`taylor_remainder`, a cubic polynomial in the n case
 a few microseconds per evaluation instead of a Newton solve).  Cost, against the full ROM's
 static solution (CMS coordinates, body axes held) under a dead load that bends the tip from
 the 30 m/s trim (3.7 % of the semispan) by a further 5 / 10 / 20 % of the semispan: the tip
-deflection of the time model is 0.2 / 1.1 / 3.4 % too large, where the linear model's is 0.7 /
-1.3 / 3.4 % too small (tests/timesim/test_nonlinear_model.py; the ROM of the generic test
-loads); condensing the wing's higher coordinates nonlinearly as well would remove the locking
-of their nonlinear response, at the cost of a Newton solve in 11 coordinates per evaluation.  The
+deflection of the time model is 0.34 / 0.23 % too small and 0.23 % too large, where the linear
+model's is 0.75 / 1.3 / 3.4 % too small (tests/timesim/test_nonlinear_model.py); with the
+spanwise coordinates alone condensed nonlinearly it was 2.3 % too large already at 5 %: the
+linearly condensed second and third chordwise coordinates lock the bending.  The
 Taylor truncation itself is below 1e-4 of the remainder at a 1 % of semispan motion and 1.3 %
 at 30 %.
 

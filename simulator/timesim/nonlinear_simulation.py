@@ -73,8 +73,8 @@ def exact_structure(d: TimeModelData) -> StructuralRemainder:
     if not d.nonlinear:
         raise ValueError("the time-model data carry no nonlinear terms (a linear case)")
     refine = None
-    if d.wing_spanwise is not None and d.wing_spanwise.size:
-        refine = np.asarray(np.rint(d.wing_spanwise), dtype=np.intp)
+    if d.wing_refined is not None and d.wing_refined.size:
+        refine = np.asarray(np.rint(d.wing_refined), dtype=np.intp)
     return StructuralRemainder(WingBlocks(d.wing_E1, d.wing_E2, d.wing_E3, d.wing_q0, d.wing_maps,
                                           d.wing_weights), refine)
 

@@ -94,14 +94,11 @@ def test_deflection_and_foreshortening_at_30_and_40_percent(comparisons, which):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.xfail(strict=True, reason="known shortfall: the tip twist at 30 % of the span (9 g) is "
-                   "2.0-4.0 % off over five training draws, at 40 % 3.3-13.6 % (one case unsolved); "
-                   "the cubic refitted on the held-out states themselves still misses 2.9 and 4.9 %: "
-                   "the limit of the cubic in this basis, not of the training loads "
-                   "(benchmarks/rom_vs_fe.py --model --seeds 5 --oracle, docs/rom_training.md)")
 @pytest.mark.parametrize("which", ["validation", "test"])
 def test_validation_and_test_sets_at_30_and_40_percent(comparisons, which):
-    """All three measures at 30 % (2 %) and 40 % (5 %) of the span."""
+    """All three measures at 30 % (2 %) and 40 % (5 %) of the span.  Holds for the default draw;
+    over five draws the twist meets 2 % to 30 % in every cell, and at 40 % two draws of five
+    fail (docs/rom_training.md)."""
     bad = _failures(comparisons, which, (0.3, 0.4))
     assert not bad, "\n".join(bad)
 

@@ -97,7 +97,7 @@ def test_static_response_against_the_full_rom(flight_model_30):
     tm, fm = flight_model_30
     ac, rom = tm.aircraft, tm.rom
     n = fm.n
-    terms = nonlinear_terms(fm, tm, np.eye(n), 9.80665)
+    terms = nonlinear_terms(fm, tm, np.eye(n), 9.80665, LinearisationSettings().condense_above_hz)
     blocks = WingBlocks(*(terms[k] for k in ("wing_E1", "wing_E2", "wing_E3", "wing_q0", "wing_maps",
                                              "wing_weights")))
     taylor = PolynomialRemainder(terms["remainder_E2"], terms["remainder_E3"])
@@ -166,16 +166,18 @@ def test_static_response_against_the_full_rom(flight_model_30):
         assert linear_time == pytest.approx(tip_of(tangent_full(load)), rel=1e-2)
         reference = tip_of(full(load, True))
         nonlinear_time = tip_of(time_model_static(load, taylor))
-        # the cost of condensing the wing's higher coordinates linearly (timesim/nonlinear.py):
-        # within 3 % and closer to the full ROM than the linear model up to 10 %, within 5 % at 20 %
-        # (measured +0.2 / +1.1 / +3.4 % against the linear model's -0.7 / -1.3 / -3.4 %)
-        assert nonlinear_time == pytest.approx(reference, rel=0.03 if frac <= 0.1 else 0.05)
-        if frac <= 0.1:
-            assert abs(nonlinear_time / reference - 1.0) < abs(linear_time / reference - 1.0)
+        # the cost of the condensation (timesim/nonlinear.py): the wing coordinates above twice
+        # the cutoff and the spanwise ones are condensed nonlinearly, the rest of the complement
+        # linearly; within 1 % and closer to the full ROM than the linear model (measured
+        # -0.34 / -0.23 / +0.23 % against the linear model's -0.75 / -1.3 / -3.4 %; with only the
+        # spanwise coordinates condensed nonlinearly +2.3 / ... %: the second and third chordwise
+        # coordinates lock the bending)
+        assert nonlinear_time == pytest.approx(reference, rel=0.01)
+        assert abs(nonlinear_time / reference - 1.0) < abs(linear_time / reference - 1.0)
     assert abs(linear_time / reference - 1.0) > 0.01  # at 20 %: a clearly nonlinear response
     # the spanwise condensation solved exactly gives the same as its Taylor terms
     load = 0.1 * semispan * lam1 * unit
-    exact = StructuralRemainder(blocks, terms["wing_spanwise"].astype(int))
+    exact = StructuralRemainder(blocks, terms["wing_refined"].astype(int))
     assert tip_of(time_model_static(load, exact)) == pytest.approx(tip_of(time_model_static(load, taylor)), rel=1e-3)
 
 
@@ -232,7 +234,7 @@ def test_nonlinear_tables_file_and_interpolation(nonlinear_tables, tmp_path):
     for a, b in zip(nonlinear_tables, back):
         assert b.nonlinear
         for name in ("remainder_E2", "remainder_E3", "wing_q0", "wing_maps", "rigid_force", "gravity_force",
-                     "wing_spanwise"):
+                     "wing_refined"):
             assert np.array_equal(getattr(a, name), getattr(b, name))
     mid = interpolate_data(back[0], back[1], 30.0)
     assert mid.nonlinear
