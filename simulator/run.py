@@ -404,6 +404,8 @@ def report(summary: dict) -> list[str]:
         lines.append(f"time run   {r['name']}: {r['speed_m_s']:.2f} m/s, {r['frames']} frames over "
                      f"{r['duration_s']:g} s; root {root['real_per_s']:+.3f} 1/s at {root['frequency_hz']:.2f} Hz; "
                      f"{Path(r['mcap']).stem}.mcap/.rrd")
+        if r.get("ended_early"):
+            lines.append(f"           ended at {r['ended_early']['t_s']:g} s: {r['ended_early']['reason']}")
     if summary.get("plots"):
         lines.append(f"plots      {len(summary['plots'])} PNG files")
     return lines

@@ -25,6 +25,7 @@ from simulator.flight.trim import TrimModel
 from simulator.recording import Recorder, RootLocus
 from simulator.recording.flight_frames import FlightShapes, flight_frame, plot_groups, scalar_name
 from simulator.recording.static_chain import AircraftGeometry
+from simulator.rom.envelope import envelope_excess
 from simulator.scenario.time_io import TimeRuns
 from simulator.stability.analysis import StabilityResult
 from simulator.stability.cases import Case, ElasticAxes
@@ -117,6 +118,29 @@ def flight_shapes(tm: TrimModel, state, geometry: AircraftGeometry, condense_abo
     return FlightShapes(geometry, u, r, kin.trial[:, N_RIGID:], np.asarray(tm.aircraft.reference_point), altitude)
 
 
+ENVELOPE_STOP = 2.0
+"""A nonlinear run ends when a wing coordinate is this many half widths of its training range
+from the range's centre (:func:`simulator.rom.envelope.envelope_excess`): beyond it the ROM's
+stiffness is an extrapolation and its motion no model result."""
+
+
+def left_validity(y: np.ndarray, x: np.ndarray, data, rom) -> str | None:
+    """Why a run must stop at the state ``x`` with outputs ``y`` (None: it may go on): outputs
+    not finite, or (``rom`` given: a nonlinear case) a wing coordinate q = q0 + G xi beyond
+    ``ENVELOPE_STOP`` half widths of its training range."""
+    if not np.all(np.isfinite(y)):
+        return "the simulation diverged: outputs not finite"
+    if rom is None or data.wing_maps is None:
+        return None
+    xi = np.asarray(x, float)[:data.n]
+    for q0, g in zip(data.wing_q0, data.wing_maps):
+        out = envelope_excess(rom.envelope, rom.labels, q0 + g @ xi, tolerance=ENVELOPE_STOP - 1.0)
+        if out:
+            worst = max(out, key=lambda e: e.ratio)
+            return f"a wing left its ROM's training envelope: {worst.describe()}"
+    return None
+
+
 def record_run(run: TimeRun, tm: TrimModel, runs: TimeRuns, altitude: float, linearisation: LinearisationSettings,
                elastic_axes: ElasticAxes, geometry: AircraftGeometry, out: Path, scenario: str, model_hash: str,
                locus: RootLocus | None = None, progress=None) -> dict:
@@ -136,6 +160,7 @@ def record_run(run: TimeRun, tm: TrimModel, runs: TimeRuns, altitude: float, lin
     scalar_names = [scalar_name(n, units[n]) for n in names] + ["elevon_rad", "gust_m_s"]
     mcap, rrd = out / f"{run.name}.mcap", out / f"{run.name}.rrd"
     peaks = np.zeros(len(names))
+    ended = None
     bar = progress.bar(len(frame_times), run.name) if progress is not None else None
     try:
         with Recorder(mcap, rrd, scenario=f"{scenario}: {run.name}", model_hash=model_hash,
@@ -145,11 +170,12 @@ def record_run(run: TimeRun, tm: TrimModel, runs: TimeRuns, altitude: float, lin
             for k, t in enumerate(samples):
                 u = inputs[k]
                 sim.set_inputs(u[0], u[1], u[2])
+                y = sim.outputs()
+                ended = left_validity(y, sim.x, data, tm.rom if run.case.nonlinear else None)
+                if ended is not None:
+                    ended = {"t_s": float(t), "reason": ended}
+                    break
                 if is_frame[k]:
-                    y = sim.outputs()
-                    if not np.all(np.isfinite(y)):
-                        raise FloatingPointError(f"{run.name}: the simulation diverged before t = {t:g} s "
-                                                 "(outputs not finite)")
                     peaks = np.maximum(peaks, np.abs(y - model.y0))
                     rec.write(flight_frame(shapes, float(t), dict(zip(names, y.tolist())), units, data.n_elastic,
                                            (u[0], u[2])))
@@ -164,6 +190,7 @@ def record_run(run: TimeRun, tm: TrimModel, runs: TimeRuns, altitude: float, lin
     return {
         "name": run.name, "case": run.case.value, "speed_m_s": run.speed, "onset_factor": run.onset_factor,
         "duration_s": float(frame_times[-1]), "frames": frames, "mcap": str(mcap), "rrd": str(rrd),
+        "ended_early": ended,
         "roots": roots(model, run.onset_frequency),
         "peak_perturbation": {scalar_name(n, units[n]): float(p) for n, p in zip(names, peaks)},
     }

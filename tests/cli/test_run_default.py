@@ -9,8 +9,9 @@ the doublet decays at 0.95 x and grows at 1.05 x the onset (the sweep's verdict)
 run is linear (the linear cases; the nonlinear case below the onset, at small amplitude) its
 envelope's rate is that of the model's root of the crossing branch within 15 % of |Re| +
 0.05 1/s (the other roots' share of the envelope over 9 s; measured 1-3 %).  Above the onset
-the nonlinear case's oscillation grows into a bounded one (its amplitude in the last second
-above that in the second after the doublet), which the linearised root does not describe.
+the nonlinear case's oscillation grows (its amplitude in the last second recorded above that in
+the second after the doublet), which the linearised root does not describe, and a run may end
+early only there, when a wing leaves its ROM's training envelope.
 """
 
 from __future__ import annotations
@@ -43,13 +44,19 @@ def test_default_job_is_the_bff_study(default_run, env):
     assert names == ["linear_integrated_0.95x_onset", "linear_integrated_1.05x_onset",
                      "nonlinear_integrated_0.95x_onset", "nonlinear_integrated_1.05x_onset"]
     for entry in summary["time_runs"]:
-        assert entry["frames"] == 201
+        ended = entry["ended_early"]
+        if ended is None:
+            assert entry["frames"] == 201
+        else:
+            assert entry["case"] == "nonlinear_integrated" and entry["onset_factor"] > 1.0, entry["name"]
+            assert "training envelope" in ended["reason"] and 3.0 < ended["t_s"] < 10.0, ended
+            assert entry["frames"] < 201
         onset = cases[entry["case"]]["critical_speed_m_s"]
         assert entry["speed_m_s"] == pytest.approx(entry["onset_factor"] * onset)
         rec = read_recording(entry["rrd"])
-        assert rec.complete and rec.n_frames == 201 and rec.root_locus is not None
+        assert rec.complete and rec.n_frames == entry["frames"] and rec.root_locus is not None
         y, t = rec.scalars["pitch_rate_rad_s"], rec.time
-        amplitude = [np.abs(y[(t >= a) & (t < a + 1.0)]).max() for a in (1.0, 9.0)]
+        amplitude = [np.abs(y[(t >= a) & (t < a + 1.0)]).max() for a in (1.0, float(t[-1]) - 1.0)]
         assert (amplitude[1] > amplitude[0]) == (entry["onset_factor"] > 1.0), (entry["name"], amplitude)
         if entry["case"] == "linear_integrated" or entry["onset_factor"] < 1.0:
             rate, _ = _envelope(t, y, after=1.0)
