@@ -25,14 +25,14 @@ import argparse
 import dataclasses
 import importlib.util
 import json
-import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from simulator.rom.identify import IdentificationSettings, LoadFamily, fit_rom, identify_rom, solve_training_states
+from simulator.rom.identify import IdentificationSettings, fit_rom, identify_rom, solve_training_states
+from simulator.rom.settings import conservative_settings
 from simulator.rom.model import RomNonConvergenceError
 from simulator.rom.validation import compare_static, compare_tangent_frequencies, scale_to_tip_deflection
 from simulator.structure.assembly import Constraints
@@ -271,9 +271,7 @@ def main(argv=None) -> int:
         mesh, fixed, chord, aero_load = flying_wing(args.model or None)
         wing = f"right wing of {args.model or 'the built-in model'} (vortex-lattice test loads)"
     # the conservative ROM with the test loads and envelope its design was measured on
-    settings = (IdentificationSettings(conservative=True, load_family=LoadFamily.AERO,
-                                       envelope_twist=math.radians(5.0))
-                if args.conservative else IdentificationSettings())
+    settings = conservative_settings() if args.conservative else IdentificationSettings()
     res = run_benchmark(mesh, fixed, chord, aero_load=aero_load, settings=settings)
     if args.oracle:
         ident = identify_rom(mesh, fixed, aero_load, settings)

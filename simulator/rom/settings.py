@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import dataclasses
 from dataclasses import asdict, dataclass
 from enum import Enum
 from typing import Callable
@@ -117,7 +118,7 @@ class IdentificationSettings:
                                  (:mod:`simulator.rom.condensation`); the axial field is condensed,
                                  so the basis has no spanwise modes and the foreshortening is
                                  recovered by the expansion X2, X3.  Designed and measured with
-                                 load_family "aero" and envelope_twist 5 deg
+                                 :func:`conservative_settings`
     condensation_sign_flip     : share of the condensation amplitudes lambda_j (other than the
                                  first flap mode's) given the opposite sign
     condensation_scale         : factor on the condensation amplitudes lambda (default 0.6)
@@ -232,3 +233,14 @@ class IdentificationSettings:
     def to_json(self) -> str:
         plain = {k: (v.value if isinstance(v, Enum) else v) for k, v in asdict(self).items()}
         return json.dumps(plain, sort_keys=True)
+
+
+def conservative_settings(**changes) -> IdentificationSettings:
+    """The settings the conservative (strain-energy) ROM was designed and measured with: the
+    seed paper's Eq. 7 test loads, a 5 deg twist envelope, two chordwise modes and two samples
+    per unknown (with the generic loads, the 15 deg envelope, or three chordwise modes and three
+    samples per unknown, the flying wing's quartic energy is unbounded below within the 20 %
+    release of tests/timesim/test_nonlinear_energy.py); ``changes`` replace any of them."""
+    base = IdentificationSettings(conservative=True, load_family=LoadFamily.AERO,
+                                  envelope_twist=math.radians(5.0), n_chord=2, sample_margin=2.0)
+    return dataclasses.replace(base, **changes)

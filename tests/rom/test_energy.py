@@ -6,6 +6,8 @@ work around every closed loop (Stokes), gradient = force (finite differences of 
 error is O(h^2)) -- and, for the identification, the polynomial the synthetic data were made from.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -152,15 +154,16 @@ def tapered_conservative():
     """(wing, Identification) of the conservative ROM of the tapered test wing (tests/rom/wings.py)
     with its strip-theory test loads of Eq. 7 (``load_family="aero"``, on which the implicit
     condensation design was measured: with the generic loads its static solve meets a spurious
-    limit point at 10 % of the span), default settings otherwise."""
-    from simulator.rom.identify import IdentificationSettings, LoadFamily, identify_rom
+    limit point at 10 % of the span): ``conservative_settings`` with the 15 deg twist envelope."""
+    from simulator.rom.identify import identify_rom
+    from simulator.rom.settings import conservative_settings
 
     from .strip_aero import strip_theory_load
     from .wings import tapered_wing
 
     w = tapered_wing()
     return w, identify_rom(w.mesh, w.fixed, strip_theory_load(w.mesh, w.chord),
-                           IdentificationSettings(conservative=True, load_family=LoadFamily.AERO))
+                           conservative_settings(envelope_twist=math.radians(15.0)))
 
 
 def test_identified_rom_is_conservative(tapered_conservative):

@@ -11,12 +11,11 @@ requirement; measured 1.2e-5 at 64 steps per period, 3.7e-4 at 32).
   own quartic term stiffens, as membrane stretching does), released from a static deflection
   that raises the first frequency by 29 %;
 * (slow) the flying wing's right wing with the conservative strain-energy ROM
-  (``IdentificationSettings(conservative=True)`` with the Eq. 7 loads and a 5 deg twist envelope), clamped, released from the static
+  (``simulator.rom.settings.conservative_settings()``: the Eq. 7 loads, a 5 deg twist envelope), clamped, released from the static
   deflection of 20 % and 30 % of the semispan under a dead tip force (from 30 % the ROM's own
   dynamics diverge: expected to fail).
 """
 
-import math
 
 import numpy as np
 import pytest
@@ -111,15 +110,12 @@ def test_condensed_energy_is_conserved_over_100_periods():
 
 @pytest.fixture(scope="module")
 def conservative_rom(flying_wing):
-    from simulator.rom.identify import IdentificationSettings, LoadFamily
+    from simulator.rom.settings import conservative_settings
     from simulator.run import right_wing_rom
 
-    # the Eq. 7 test loads and the 5 deg training envelope, on which the implicit condensation
-    # design was measured (with the generic loads or the 15 deg envelope the 20 % release also
-    # diverges: the quartic energy fitted to more strongly twisted states is not bounded below)
+    # the settings the implicit condensation design was measured on (conservative_settings)
     model, stick = flying_wing
-    settings = IdentificationSettings(conservative=True, load_family=LoadFamily.AERO,
-                                      envelope_twist=math.radians(5.0))
+    settings = conservative_settings()
     return right_wing_rom(model, stick, cache=None, settings=settings)[0]
 
 
