@@ -35,6 +35,7 @@ from simulator.timesim.assemble import TimeModelSettings, time_model_data
 from simulator.timesim.inputs import Hold
 from simulator.timesim.model import TimeModel, time_model
 from simulator.timesim.nonlinear_simulation import simulation
+from simulator.timesim.simulation import SimulationDiverged
 
 __all__ = ["TimeRun", "plan_runs", "sweep_root_locus", "record_run"]
 
@@ -145,8 +146,11 @@ def record_run(run: TimeRun, tm: TrimModel, runs: TimeRuns, altitude: float, lin
                elastic_axes: ElasticAxes, geometry: AircraftGeometry, out: Path, scenario: str, model_hash: str,
                locus: RootLocus | None = None, progress=None) -> dict:
     """Integrate ``run`` and record it to ``out/<name>.mcap`` and ``.rrd``; returns its summary
-    (files, frames, the model's growth rate, peak outputs).  ``progress``: a
-    :class:`simulator.progress.Progress` for a bar over the frames."""
+    (files, frames, the model's growth rate, peak outputs, and ``ended_early``: None, or
+    {"t_s", "reason"} when the run stopped before its duration because it left its model's
+    validity, :func:`left_validity`, or the floating-point range; the recording then holds the
+    frames up to there).  ``progress``: a :class:`simulator.progress.Progress` for a bar over
+    the frames."""
     settings = TimeModelSettings(linearisation=linearisation, elastic_axes=elastic_axes)
     data, state = time_model_data(tm, run.case, FlightCondition(run.speed, altitude=altitude), settings)
     model = time_model(data, altitude)
@@ -182,7 +186,11 @@ def record_run(run: TimeRun, tm: TrimModel, runs: TimeRuns, altitude: float, lin
                     if bar is not None:
                         bar.update(1)
                 if k + 1 < samples.size:
-                    sim.advance(float(samples[k + 1]))
+                    try:
+                        sim.advance(float(samples[k + 1]))
+                    except SimulationDiverged as exc:      # left the floating-point range
+                        ended = {"t_s": float(samples[k + 1]), "reason": str(exc)}
+                        break
             frames = rec.frames_written
     finally:
         if bar is not None:
