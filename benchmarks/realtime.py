@@ -4,19 +4,23 @@ Python simulation at the same communication steps.
 The nonlinear integrated case (wing ROMs, large pitch attitude; :mod:`simulator.timesim.
 nonlinear`) near its body-freedom-flutter onset (30 m/s, sea level) flies free after an
 initial pitch rate, its outputs read at every communication step.  The FMU is stepped through
-fmpy's FMI 2.0 co-simulation interface (doStep, then getReal of every output); the direct run
-is :func:`simulator.timesim.nonlinear_simulation.simulation` on the FMU's own tables (set_inputs,
-advance, outputs).  The two are run in ``--repeats`` back-to-back pairs (the machine may be
-shared: both runs of a pair see the same load); the overhead ratio is the median over the pairs
-of the FMU's wall-clock time over the direct run's, with its quartiles, and the real-time
-factors are those of the fastest runs; process time is reported too.
+fmpy's FMI 2.0 co-simulation bindings: fmi2DoStep, then fmi2GetReal of every output into arrays
+allocated once, as a compiled master calls them (the headline ratio: what packaging the model
+as an FMU costs); also through fmpy's ``FMU2Slave.doStep`` / ``getReal``, which build their
+ctypes arrays and lists at every call (``*_fmpy_api``: that Python host's own cost on top).
+The direct run is :func:`simulator.timesim.nonlinear_simulation.simulation` on the FMU's own
+tables (set_inputs, advance, outputs).  After one untimed run of each, the three are run
+``--repeats`` times in rotating order (the machine may be shared: neighbouring runs see the
+same load); an overhead ratio is the median over the repeats of the FMU's wall-clock time over
+the direct run's of the same repeat, with its quartiles, and the real-time factors are those of
+the fastest runs; process time is reported too.
 
     real_time_factor    simulated seconds per wall-clock second through the FMU (fastest run)
-    fmu_overhead_ratio  the FMU's time over the direct simulation's (median over the pairs)
+    fmu_overhead_ratio  the FMU's time over the direct simulation's (median over the repeats)
     steps_per_s         communication steps per wall-clock second through the FMU (fastest run)
 
 Usage: ``python benchmarks/realtime.py [--json] [--fmu FlexWing.fmu] [--step 0.01]
-[--duration 10] [--speed 30]``; without ``--fmu`` the FMU is built first (identifies the wing
+[--duration 20] [--speed 30]``; without ``--fmu`` the FMU is built first (identifies the wing
 ROM: a few minutes).
 """
 
@@ -44,19 +48,39 @@ def _clocks():
     return time.perf_counter(), time.process_time()
 
 
-def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps):
+def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps, host="raw"):
+    """Step the FMU ``n_steps`` times, reading every output after each step: (wall [s], process
+    [s], outputs (n_steps, n_out), output names).  ``host`` "raw": fmpy's ctypes bindings of
+    fmi2DoStep / fmi2GetReal with arrays allocated once (what a compiled master does); "api":
+    fmpy's ``FMU2Slave.doStep`` / ``getReal``, which build the ctypes arrays and the list at
+    every call."""
+    import ctypes
+
+    from fmpy.fmi2 import fmi2True
+
     from fmu.host import Instance
 
     inst = Instance(description, unzipped, "realtime", {"airspeed": speed, "initial_pitch_rate": pitch_rate,
                                                         "nonlinear": True, "rigid_body": True})
     fmu, outputs = inst.fmu, [inst.vr[n] for n in inst.outputs]
     y = np.empty((n_steps, len(outputs)))
+    vr = (ctypes.c_uint * len(outputs))(*outputs)
+    values = (ctypes.c_double * len(outputs))()
+    view = np.frombuffer(values, dtype=np.float64)
+    do_step, get_real, c, n_out = fmu.fmi2DoStep, fmu.fmi2GetReal, fmu.component, len(outputs)
     w0, p0 = _clocks()
     t = 0.0
-    for k in range(n_steps):
-        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-        t = (k + 1) * step
-        y[k] = fmu.getReal(outputs)
+    if host == "raw":
+        for k in range(n_steps):
+            do_step(c, t, step, fmi2True)
+            t = (k + 1) * step
+            get_real(c, vr, n_out, values)
+            y[k] = view
+    else:
+        for k in range(n_steps):
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+            t = (k + 1) * step
+            y[k] = fmu.getReal(outputs)
     w1, p1 = _clocks()
     inst.free()
     return w1 - w0, p1 - p0, y, inst.outputs
@@ -91,10 +115,10 @@ def main(argv=None) -> int:
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     ap.add_argument("--fmu", type=Path, help="a built FlexWing.fmu with the nonlinear integrated case")
     ap.add_argument("--step", type=float, default=0.01, help="communication step [s] (default 0.01)")
-    ap.add_argument("--duration", type=float, default=10.0, help="simulated time [s] (default 10)")
+    ap.add_argument("--duration", type=float, default=20.0, help="simulated time [s] (default 20)")
     ap.add_argument("--speed", type=float, default=30.0, help="airspeed [m/s] (default 30)")
     ap.add_argument("--pitch-rate", type=float, default=0.02, help="initial pitch rate [rad/s]")
-    ap.add_argument("--repeats", type=int, default=11, help="back-to-back FMU / direct pairs (default 11)")
+    ap.add_argument("--repeats", type=int, default=11, help="repeats of the three runs (default 11)")
     args = ap.parse_args(argv)
     from fmpy import extract, read_model_description
 
@@ -103,25 +127,36 @@ def main(argv=None) -> int:
         description = read_model_description(str(path))
         unzipped = extract(str(path), unzipdir=str(Path(tmp) / "unzipped"))
         n = int(round(args.duration / args.step))
-        fmu_best = direct_best = None
-        ratios = []
-        for _ in range(args.repeats):
-            f = _fmu_run(description, unzipped, args.speed, args.pitch_rate, args.step, n)
-            d = _direct_run(unzipped, args.speed, args.pitch_rate, args.step, n)
-            ratios.append(f[0] / d[0])
-            fmu_best = f if fmu_best is None or f[0] < fmu_best[0] else fmu_best
-            direct_best = d if direct_best is None or d[0] < direct_best[0] else direct_best
-    fw, fp, fy, fnames = fmu_best
-    dw, dp, dy, dnames, h = direct_best
+        runs = {"raw": lambda: _fmu_run(description, unzipped, args.speed, args.pitch_rate, args.step, n, "raw"),
+                "api": lambda: _fmu_run(description, unzipped, args.speed, args.pitch_rate, args.step, n, "api"),
+                "direct": lambda: _direct_run(unzipped, args.speed, args.pitch_rate, args.step, n)}
+        for run in runs.values():          # warm-up: imports, caches
+            run()
+        order = list(runs)
+        times = {k: [] for k in runs}
+        best = {}
+        for r in range(args.repeats):      # the order rotates, so that no kind always runs first
+            for k in order[r % 3:] + order[:r % 3]:
+                res = runs[k]()
+                times[k].append(res[0])
+                best[k] = res if k not in best or res[0] < best[k][0] else best[k]
+    fw, fp, fy, fnames = best["raw"]
+    aw, ap_, _, _ = best["api"]
+    dw, dp, dy, dnames, h = best["direct"]
     cols = [dnames.index(name) for name in fnames]
     scale = np.maximum(np.abs(dy[:, cols]).max(axis=0), 1e-12)
     difference = float((np.abs(fy - dy[:, cols]) / scale).max())
     simulated = n * args.step
+    ratios = np.array(times["raw"]) / np.array(times["direct"])
+    api_ratios = np.array(times["api"]) / np.array(times["direct"])
     q1, median, q3 = (float(v) for v in np.percentile(ratios, [25, 50, 75]))
     out = {"real_time_factor": simulated / fw, "fmu_overhead_ratio": median, "steps_per_s": n / fw,
            "fmu_overhead_ratio_quartiles": [q1, q3], "fmu_overhead_ratio_fastest_runs": fw / dw,
+           "fmu_overhead_ratio_fmpy_api": float(np.median(api_ratios)),
+           "fmu_overhead_ratio_fmpy_api_fastest_runs": aw / dw,
            "real_time_factor_process": simulated / fp, "fmu_overhead_ratio_process": fp / dp,
            "direct_real_time_factor": simulated / dw, "fmu_overhead_us_per_step": 1e6 * (fw - dw) / n,
+           "fmpy_api_overhead_us_per_step": 1e6 * (aw - dw) / n,
            "communication_step_s": args.step,
            "internal_step_s": h, "simulated_s": simulated, "speed_m_s": args.speed,
            "max_output_difference": difference}
@@ -133,6 +168,9 @@ def main(argv=None) -> int:
         print(f"  through the FMU (fmpy): real-time factor {out['real_time_factor']:.1f} "
               f"(process time {out['real_time_factor_process']:.1f}), {out['steps_per_s']:.0f} steps/s")
         print(f"  direct Python:          real-time factor {out['direct_real_time_factor']:.1f}")
+        print(f"  through fmpy's FMU2Slave.doStep / getReal: overhead ratio {out['fmu_overhead_ratio_fmpy_api']:.3f} "
+              f"(median; fastest runs {out['fmu_overhead_ratio_fmpy_api_fastest_runs']:.3f}), "
+              f"{out['fmpy_api_overhead_us_per_step']:.0f} us per step")
         print(f"  FMU overhead ratio {out['fmu_overhead_ratio']:.3f} (median of {args.repeats} pairs, quartiles "
               f"{q1:.3f}-{q3:.3f}; fastest runs {out['fmu_overhead_ratio_fastest_runs']:.3f}, process time "
               f"{out['fmu_overhead_ratio_process']:.3f}), {out['fmu_overhead_us_per_step']:.0f} us per step; "

@@ -43,7 +43,9 @@ binaries/win64/FlexWing.dll).  It needs, on the machine that loads it:
 
 * a CPython 3 interpreter (3.11 or later) whose shared library the binary can load, the one
   of the importing process when that process is itself Python (fmpy, libcosimpy);
-* the Python packages numpy (>= 1.26) and scipy (>= 1.11) importable by that interpreter.
+* the Python packages numpy (>= 1.26) and scipy (>= 1.11) importable by that interpreter;
+  threadpoolctl (>= 3.1) optionally: with it the integration runs BLAS on one thread during
+  each step (about 1.3 times faster on two cores), the host's setting restored after it.
 
 Everything else is inside the FMU: the pythonfmu runtime module and the flexwing `simulator`
 package (resources/pythonfmu, resources/simulator), the slave (resources/flexwing_fmu_slave.py)

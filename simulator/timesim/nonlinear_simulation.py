@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .blas_threads import single_blas_thread
 from .exponential import ExponentialStepper
 from .inputs import TIME_RESOLUTION, Hold, SampledInputs
 from .model import SOURCES, STANDARD_GRAVITY, TimeModel, TimeModelData
@@ -251,7 +252,8 @@ class NonlinearSimulation:
         bps = bps[bps <= t_end + TIME_RESOLUTION]
         stop = max(anchor, float(bps[-1]) if bps.size else anchor)
         if stop > self.grid_time + TIME_RESOLUTION:
-            x = self._integrate(self.grid_time, self.x, stop)
+            with single_blas_thread():
+                x = self._integrate(self.grid_time, self.x, stop)
             check_finite(x, self.grid_time, stop)
             self.x = x
             self.grid_time = stop
@@ -262,7 +264,8 @@ class NonlinearSimulation:
         """x(time-) (nx,)."""
         if self.time - self.grid_time <= TIME_RESOLUTION:
             return self.x
-        return self._integrate(self.grid_time, self.x, self.time)
+        with single_blas_thread():
+            return self._integrate(self.grid_time, self.x, self.time)
 
     def state(self) -> np.ndarray:
         """(nx,) x(t+) at the current time."""

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .blas_threads import single_blas_thread
 from .discretisation import Propagator
 from .inputs import Hold, SampledInputs
 from .model import SOURCES, TimeModel
@@ -84,10 +85,11 @@ class Simulation:
         ch = self.model.channels
         points = np.concatenate([[self.time], self.inputs.breakpoints(self.time, t_end, ch), [t_end]])
         x = self.x
-        for a, b in zip(points[:-1], points[1:]):
-            x = x + self._jump(a)
-            u, r = self.inputs.channel_values(a, ch)
-            x = self.propagator.advance(x, b - a, u, r)
+        with single_blas_thread():
+            for a, b in zip(points[:-1], points[1:]):
+                x = x + self._jump(a)
+                u, r = self.inputs.channel_values(a, ch)
+                x = self.propagator.advance(x, b - a, u, r)
         check_finite(x, self.time, t_end)
         self.x = x
         self.time = float(t_end)
