@@ -313,10 +313,12 @@ class NonlinearROM:
         spent (attributes ``increment``, ``load_factor`` (last converged), ``attempted_load_factor``,
         ``newton_solves``, ``iterations``, ``residual``), raised when an increment fails at the
         smallest size, when ``max_newton_solves`` Newton solves (increment attempts) have not
-        reached lam = 1, or when the determinant of the tangent T(q) - lam dF/dq changes sign from
-        the start: the path crossed a limit or bifurcation point, and what lies beyond is no
-        stable continuation of it (the increments would creep towards the limit point, or Newton
-        jump to a far, unstable branch of the polynomial).
+        reached lam = 1, or when the number of eigenvalues of the tangent T(q) - lam dF/dq with a
+        negative real part differs from the start's even at the smallest increment: the path
+        crossed a limit or bifurcation point, and what lies beyond is no stable continuation of it
+        (the increments would creep towards the limit point, or Newton jump to a far, unstable
+        branch of the polynomial).  The count, not the determinant's sign, since near a limit
+        point Newton can land on a branch with two negative eigenvalues.
 
         envelope : a converged state with a coordinate outside the training envelope (an
                extrapolation of the identified stiffness) warns (RomEnvelopeWarning, default),
@@ -333,7 +335,7 @@ class NonlinearROM:
         q = np.zeros(n) if q0 is None else np.asarray(q0, float).copy()
         nominal = 1.0 / max(1, n_increments)
         smallest = nominal / 2.0**max_bisections
-        sign0 = np.linalg.slogdet(self._poly.tangent(q))[0]
+        inertia0 = _inertia(self._poly.tangent(q))
         # |E1| |q| + |E2| |m2| + |E3| |m3|: the sum of the magnitudes of the internal-force terms
         magnitudes = ModalPolynomial(np.abs(self.E1), np.abs(self.E2), np.abs(self.E3))
         lam, dlam = 0.0, nominal
@@ -365,9 +367,16 @@ class NonlinearROM:
                 dlam /= 2.0
                 cut = True
                 continue
-            if np.linalg.slogdet(tangent)[0] != sign0:
-                raise failure("crossed a limit or bifurcation point: the determinant of the "
-                              "tangent stiffness changed sign", target)
+            if _inertia(tangent) != inertia0:
+                # a limit or bifurcation point between lam and target, or Newton's jump to a far
+                # branch from too long an increment: a shorter one tells them apart
+                if dlam > smallest * (1.0 + 1e-9):
+                    dlam /= 2.0
+                    cut = True
+                    continue
+                raise failure("crossed a limit or bifurcation point: the tangent stiffness lost its "
+                              "definiteness (an eigenvalue's real part changed sign) within the "
+                              "smallest increment", target)
             q, lam = q_try, target
             lams.append(lam)
             path.append(q.copy())
@@ -439,6 +448,11 @@ class NonlinearROM:
         lam = np.sort(lam.real)
         f = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
         return f if n is None else f[:n]
+
+
+def _inertia(T: np.ndarray) -> int:
+    """Number of eigenvalues of the tangent ``T`` (n, n) with a negative real part."""
+    return int((np.linalg.eigvals(T).real < 0.0).sum())
 
 
 def potential_asymmetry(E1: np.ndarray, E2: np.ndarray, E3: np.ndarray) -> float:

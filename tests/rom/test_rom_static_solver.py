@@ -86,3 +86,22 @@ def test_increments_grow_back_after_cuts():
     assert len(steps) <= 4 + 6 + 1
     roots = np.roots([C, 0.0, K, -1e3])
     assert sol.q[0] == pytest.approx(roots[np.abs(roots.imag) < 1e-12].real[0], rel=1e-9)
+
+
+def test_two_modes_past_their_limit_point_together_are_refused():
+    """Two uncoupled softening cubics loaded alike at 1.3 x the limit load: the far roots of both
+    have a negative tangent, so the determinant of the tangent keeps its sign there; the solver
+    counts the eigenvalues with a negative real part and refuses the jump.  Below the limit load
+    (0.9 x) it returns the closed-form stable root of each."""
+    t = monomial_tables(2)
+    E3 = np.zeros((2, t.n_cubic))
+    for i in range(2):
+        E3[i, [k for k, m in enumerate(t.cubic) if list(m) == [i, i, i]][0]] = -C
+    rom = NonlinearROM.build(np.ones((6, 2)), np.ones((2, 6)) / 6, np.eye(2), K * np.eye(2),
+                             np.zeros((2, t.n_quad)), E3, np.zeros(0, int), np.zeros((1, 3)))
+    limit = 2 * K / 3 * np.sqrt(K / (3 * C))
+    stable = rom.solve_static(np.full(2, 0.9 * limit))
+    assert np.all((0.0 < stable.q) & (stable.q < np.sqrt(K / (3 * C))))
+    assert np.allclose(K * stable.q - C * stable.q ** 3, 0.9 * limit, rtol=1e-9)
+    with pytest.raises(RomNonConvergenceError, match="limit or bifurcation point|did not converge"):
+        rom.solve_static(np.full(2, 1.3 * limit))
