@@ -4,10 +4,11 @@ Python simulation at the same communication steps.
 The nonlinear integrated case (wing ROMs, large pitch attitude; :mod:`simulator.timesim.
 nonlinear`) near its body-freedom-flutter onset (30 m/s, sea level) flies free after an
 initial pitch rate, its outputs read at every communication step.  The FMU is stepped through
-fmpy's FMI 2.0 co-simulation bindings: fmi2DoStep, then fmi2GetReal of every output into arrays
-allocated once, as a compiled master calls them (the headline ratio: what packaging the model
-as an FMU costs); also through fmpy's ``FMU2Slave.doStep`` / ``getReal``, which build their
-ctypes arrays and lists at every call (``*_fmpy_api``: that Python host's own cost on top).
+the binary's FMI 2.0 functions as fmpy loaded them: fmi2DoStep, then fmi2GetReal of every output
+into arrays allocated once, as a compiled master calls them (the headline ratio: what packaging
+the model as an FMU costs); also through fmpy's ``FMU2Slave.doStep`` / ``getReal``, which wrap
+each call in Python and build their ctypes arrays and lists every time (``*_fmpy_api``: that
+Python host's own cost on top).
 The direct run is :func:`simulator.timesim.nonlinear_simulation.simulation` on the FMU's own
 tables (set_inputs, advance, outputs).  After one untimed run of each, the three are run
 ``--repeats`` times in rotating order (the machine may be shared: neighbouring runs see the
@@ -50,10 +51,11 @@ def _clocks():
 
 def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps, host="raw"):
     """Step the FMU ``n_steps`` times, reading every output after each step: (wall [s], process
-    [s], outputs (n_steps, n_out), output names).  ``host`` "raw": fmpy's ctypes bindings of
-    fmi2DoStep / fmi2GetReal with arrays allocated once (what a compiled master does); "api":
-    fmpy's ``FMU2Slave.doStep`` / ``getReal``, which build the ctypes arrays and the list at
-    every call."""
+    [s], outputs (n_steps, n_out), output names).  ``host`` "raw": the binary's fmi2DoStep and
+    fmi2GetReal as fmpy loaded and typed them (``FMU2Slave.dll``), called with arrays allocated
+    once and their status checked here, as a compiled master calls them; "api": fmpy's
+    ``FMU2Slave.doStep`` / ``getReal``, which also log-check every call in Python and build
+    their ctypes arrays and lists each time."""
     import ctypes
 
     from fmpy.fmi2 import fmi2True
@@ -67,14 +69,14 @@ def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps, host="raw"
     vr = (ctypes.c_uint * len(outputs))(*outputs)
     values = (ctypes.c_double * len(outputs))()
     view = np.frombuffer(values, dtype=np.float64)
-    do_step, get_real, c, n_out = fmu.fmi2DoStep, fmu.fmi2GetReal, fmu.component, len(outputs)
+    do_step, get_real, c, n_out = fmu.dll.fmi2DoStep, fmu.dll.fmi2GetReal, fmu.component, len(outputs)
     w0, p0 = _clocks()
     t = 0.0
     if host == "raw":
         for k in range(n_steps):
-            do_step(c, t, step, fmi2True)
+            if do_step(c, t, step, fmi2True) or get_real(c, vr, n_out, values):
+                raise RuntimeError(f"FlexWing.fmu: step {k} at t = {t} s did not return fmi2OK")
             t = (k + 1) * step
-            get_real(c, vr, n_out, values)
             y[k] = view
     else:
         for k in range(n_steps):
