@@ -186,11 +186,15 @@ class FlexWing(Fmi2Slave):
 
         if self._take is None:
             # positions of the FMU's outputs among the model's (an elastic output the case
-            # does not have reads the appended zero)
+            # does not have reads the appended zero); None when they are the model's, in order
             names = self._sim.model.output_names
             pos = {n: i for i, n in enumerate(names)}
-            self._take = np.array([pos.get(n, len(names)) for n in self._names])
+            take = np.array([pos.get(n, len(names)) for n in self._names])
+            self._take = False if list(names) == self._names else take
             self._padded = np.zeros(len(names) + 1)
+        if self._take is False:
+            self._y = self._sim.outputs().tolist()
+            return
         self._padded[:-1] = self._sim.outputs()
         self._y = self._padded[self._take].tolist()
 
@@ -199,13 +203,15 @@ class FlexWing(Fmi2Slave):
         them all after every step: one lookup per call instead of a getter per variable), any
         other Real through pythonfmu's getters."""
         key = tuple(vrs)
-        plan = self._read_plans.get(key)
-        if plan is None:
+        plan = self._read_plans.get(key, False)
+        if plan is False:
             if not all(vr in self._output_index for vr in key):
                 return super().get_real(vrs)
-            plan = self._read_plans[key] = [self._output_index[vr] for vr in key]
+            plan = [self._output_index[vr] for vr in key]
+            # all the outputs in their order (None): the list itself
+            self._read_plans[key] = plan = None if plan == list(range(len(self._names))) else plan
         y = self._y
-        return [y[i] for i in plan]
+        return y if plan is None else [y[i] for i in plan]
 
     # -- FMI ---------------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time, tolerance):
@@ -234,34 +240,33 @@ class FlexWing(Fmi2Slave):
             self._failed(f"FlexWing: the model could not be built: {type(exc).__name__}: {exc}")
 
     def do_step(self, current_time, step_size):
-        if self._failure is not None:
-            self.log(f"{self._failure} (the initialisation failed: the instance does not step)", Fmi2Status.error)
-            return False
         sim = self._sim
-        if sim is None:
-            self.log("FlexWing: doStep before a successful initialisation", Fmi2Status.error)
+        if sim is None:                    # failed (then _sim is None too) or not initialised
+            if self._failure is not None:
+                self.log(f"{self._failure} (the initialisation failed: the instance does not step)",
+                         Fmi2Status.error)
+            else:
+                self.log("FlexWing: doStep before a successful initialisation", Fmi2Status.error)
             return False
         try:
-            return self._step(sim, current_time, step_size)
+            if abs(current_time - sim.time) > 1e-9 * max(1.0, abs(current_time)):
+                self.log(f"FlexWing: doStep at t = {current_time!r} s, the model is at {sim.time!r} s",
+                         Fmi2Status.error)
+                return False
+            elevon, thrust, gust = self.elevon, self.thrust, self.gust_velocity
+            if not math.isfinite(elevon + thrust + gust):    # one test for the three on the fast path
+                bad = [n for n in ("elevon", "thrust", "gust_velocity") if not math.isfinite(getattr(self, n))]
+                if bad:
+                    for name in bad:
+                        self.log(f"FlexWing: input {name} = {getattr(self, name)!r} must be finite",
+                                 Fmi2Status.error)
+                    return False
+            sim.set_inputs(elevon, thrust, gust)
+            sim.advance(sim.time + step_size)
+            self._update_outputs()
+            return True
         except Exception as exc:           # noqa: BLE001 -- nothing may reach pythonfmu's binary
             return self._failed(f"FlexWing: doStep at t = {current_time!r} s failed: {type(exc).__name__}: {exc}")
-
-    def _step(self, sim, current_time, step_size):
-        if abs(current_time - sim.time) > 1e-9 * max(1.0, abs(current_time)):
-            self.log(f"FlexWing: doStep at t = {current_time!r} s, the model is at {sim.time!r} s",
-                     Fmi2Status.error)
-            return False
-        elevon, thrust, gust = self.elevon, self.thrust, self.gust_velocity
-        if not math.isfinite(elevon + thrust + gust):        # one test for the three on the fast path
-            bad = [n for n in ("elevon", "thrust", "gust_velocity") if not math.isfinite(getattr(self, n))]
-            if bad:
-                for name in bad:
-                    self.log(f"FlexWing: input {name} = {getattr(self, name)!r} must be finite", Fmi2Status.error)
-                return False
-        sim.set_inputs(elevon, thrust, gust)
-        sim.advance(sim.time + step_size)
-        self._update_outputs()
-        return True
 
     def terminate(self):
         # the model and its exponential cache go now: pythonfmu's variable getters hold the
