@@ -10,7 +10,9 @@ the model as an FMU costs); also through fmpy's ``FMU2Slave.doStep`` / ``getReal
 each call in Python and build their ctypes arrays and lists every time (``*_fmpy_api``: that
 Python host's own cost on top).
 The direct run is :func:`simulator.timesim.nonlinear_simulation.simulation` on the FMU's own
-tables (set_inputs, advance, outputs).  After one untimed run of each, the three are run
+tables (set_inputs, advance, outputs); the slave run drives the FMU's Python slave by its own
+methods without pythonfmu's binary, which splits the overhead into the binary's part and the
+slave's.  After one untimed run of each, the four are run
 ``--repeats`` times in rotating order (the machine may be shared: neighbouring runs see the
 same load); an overhead ratio is the median over the repeats of the FMU's wall-clock time over
 the direct run's of the same repeat, with its quartiles, and the real-time factors are those of
@@ -88,6 +90,36 @@ def _fmu_run(description, unzipped, speed, pitch_rate, step, n_steps, host="raw"
     return w1 - w0, p1 - p0, y, inst.outputs
 
 
+def _slave_run(unzipped, speed, pitch_rate, step, n_steps):
+    """The FMU's Python slave (``resources/flexwing_fmu_slave.py``) driven by its own methods,
+    without pythonfmu's binary: set the parameters, exit_initialization_mode, then do_step and
+    get_real of every output at each step.  Against the "raw" run: the binary's cost; against
+    the direct run: the slave's own Python."""
+    resources = str(Path(unzipped) / "resources")
+    if resources not in sys.path:
+        sys.path.insert(0, resources)
+    from flexwing_fmu_slave import FlexWing
+
+    slave = FlexWing(instance_name="realtime", resources=resources)
+    slave.airspeed, slave.initial_pitch_rate, slave.nonlinear, slave.rigid_body = speed, pitch_rate, True, True
+    slave.setup_experiment(0.0, None, None)
+    slave.exit_initialization_mode()
+    if slave._failure is not None:
+        raise RuntimeError(slave._failure)
+    vrs = list(slave._output_index)
+    y = np.empty((n_steps, len(vrs)))
+    w0, p0 = _clocks()
+    t = 0.0
+    for k in range(n_steps):
+        if not slave.do_step(t, step):
+            raise RuntimeError(f"the slave's step {k} at t = {t} s failed")
+        t = (k + 1) * step
+        y[k] = slave.get_real(vrs)
+    w1, p1 = _clocks()
+    slave.terminate()
+    return w1 - w0, p1 - p0, y
+
+
 def _direct_run(unzipped, speed, pitch_rate, step, n_steps):
     from simulator.timesim.model import interpolate_data, time_model
     from simulator.timesim.nonlinear_simulation import NonlinearSimulation, simulation
@@ -120,7 +152,7 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=float, default=20.0, help="simulated time [s] (default 20)")
     ap.add_argument("--speed", type=float, default=30.0, help="airspeed [m/s] (default 30)")
     ap.add_argument("--pitch-rate", type=float, default=0.02, help="initial pitch rate [rad/s]")
-    ap.add_argument("--repeats", type=int, default=11, help="repeats of the three runs (default 11)")
+    ap.add_argument("--repeats", type=int, default=11, help="repeats of the four runs (default 11)")
     args = ap.parse_args(argv)
     from fmpy import extract, read_model_description
 
@@ -131,6 +163,7 @@ def main(argv=None) -> int:
         n = int(round(args.duration / args.step))
         runs = {"raw": lambda: _fmu_run(description, unzipped, args.speed, args.pitch_rate, args.step, n, "raw"),
                 "api": lambda: _fmu_run(description, unzipped, args.speed, args.pitch_rate, args.step, n, "api"),
+                "slave": lambda: _slave_run(unzipped, args.speed, args.pitch_rate, args.step, n),
                 "direct": lambda: _direct_run(unzipped, args.speed, args.pitch_rate, args.step, n)}
         for run in runs.values():          # warm-up: imports, caches
             run()
@@ -138,13 +171,14 @@ def main(argv=None) -> int:
         times = {k: [] for k in runs}
         best = {}
         for r in range(args.repeats):      # the order rotates, so that no kind always runs first
-            for k in order[r % 3:] + order[:r % 3]:
+            for k in order[r % len(order):] + order[:r % len(order)]:
                 res = runs[k]()
                 times[k].append(res[0])
                 best[k] = res if k not in best or res[0] < best[k][0] else best[k]
     fw, fp, fy, fnames = best["raw"]
     aw, ap_, _, _ = best["api"]
     dw, dp, dy, dnames, h = best["direct"]
+    sw = best["slave"][0]
     cols = [dnames.index(name) for name in fnames]
     scale = np.maximum(np.abs(dy[:, cols]).max(axis=0), 1e-12)
     difference = float((np.abs(fy - dy[:, cols]) / scale).max())
@@ -159,6 +193,7 @@ def main(argv=None) -> int:
            "real_time_factor_process": simulated / fp, "fmu_overhead_ratio_process": fp / dp,
            "direct_real_time_factor": simulated / dw, "fmu_overhead_us_per_step": 1e6 * (fw - dw) / n,
            "fmpy_api_overhead_us_per_step": 1e6 * (aw - dw) / n,
+           "fmu_binary_us_per_step": 1e6 * (fw - sw) / n, "slave_python_us_per_step": 1e6 * (sw - dw) / n,
            "communication_step_s": args.step,
            "internal_step_s": h, "simulated_s": simulated, "speed_m_s": args.speed,
            "max_output_difference": difference}
@@ -170,6 +205,8 @@ def main(argv=None) -> int:
         print(f"  through the FMU (fmpy): real-time factor {out['real_time_factor']:.1f} "
               f"(process time {out['real_time_factor_process']:.1f}), {out['steps_per_s']:.0f} steps/s")
         print(f"  direct Python:          real-time factor {out['direct_real_time_factor']:.1f}")
+        print(f"  of the overhead per step: pythonfmu's binary {out['fmu_binary_us_per_step']:.1f} us (doStep and "
+              f"getReal), the slave's Python {out['slave_python_us_per_step']:.1f} us (fastest runs)")
         print(f"  through fmpy's FMU2Slave.doStep / getReal: overhead ratio {out['fmu_overhead_ratio_fmpy_api']:.3f} "
               f"(median; fastest runs {out['fmu_overhead_ratio_fmpy_api_fastest_runs']:.3f}), "
               f"{out['fmpy_api_overhead_us_per_step']:.0f} us per step")

@@ -309,7 +309,7 @@ class PolynomialRemainder:
     def load(self, xi: np.ndarray, out: np.ndarray) -> np.ndarray:
         self._v[1:] = xi
         w = self._w
-        np.take(self._v, self._triple, out=w)
+        self._v.take(self._triple, out=w)      # the method: no dispatch through np.take
         m = self._z.size
         np.multiply(w[:m], w[m:2 * m], out=self._z)
         self._z *= w[2 * m:]
