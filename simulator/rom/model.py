@@ -313,8 +313,8 @@ class NonlinearROM:
         spent (attributes ``increment``, ``load_factor`` (last converged), ``attempted_load_factor``,
         ``newton_solves``, ``iterations``, ``residual``), raised when an increment fails at the
         smallest size, when ``max_newton_solves`` Newton solves (increment attempts) have not
-        reached lam = 1, or when the number of eigenvalues of the tangent T(q) - lam dF/dq with a
-        negative real part differs from the start's even at the smallest increment: the path
+        reached lam = 1, or when the number of real negative eigenvalues of the tangent
+        T(q) - lam dF/dq differs from the start's even at the smallest increment: the path
         crossed a limit or bifurcation point, and what lies beyond is no stable continuation of it
         (the increments would creep towards the limit point, or Newton jump to a far, unstable
         branch of the polynomial).  The count, not the determinant's sign, since near a limit
@@ -374,9 +374,8 @@ class NonlinearROM:
                     dlam /= 2.0
                     cut = True
                     continue
-                raise failure("crossed a limit or bifurcation point: the tangent stiffness lost its "
-                              "definiteness (an eigenvalue's real part changed sign) within the "
-                              "smallest increment", target)
+                raise failure("crossed a limit or bifurcation point: a real eigenvalue of the "
+                              "tangent stiffness changed sign within the smallest increment", target)
             q, lam = q_try, target
             lams.append(lam)
             path.append(q.copy())
@@ -451,8 +450,12 @@ class NonlinearROM:
 
 
 def _inertia(T: np.ndarray) -> int:
-    """Number of eigenvalues of the tangent ``T`` (n, n) with a negative real part."""
-    return int((np.linalg.eigvals(T).real < 0.0).sum())
+    """Number of real negative eigenvalues of the tangent ``T`` (n, n): a refinement of the
+    determinant's sign (its parity), blind like it to complex pairs, which a non-symmetric
+    tangent (follower loads) may have and which are no static instability."""
+    ev = np.linalg.eigvals(T)
+    real = np.abs(ev.imag) <= 1e-9 * max(float(np.abs(ev).max()), 1e-300)
+    return int((real & (ev.real < 0.0)).sum())
 
 
 def potential_asymmetry(E1: np.ndarray, E2: np.ndarray, E3: np.ndarray) -> float:
