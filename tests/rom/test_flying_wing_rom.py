@@ -97,8 +97,9 @@ def test_deflection_and_foreshortening_at_30_and_40_percent(comparisons, which):
 @pytest.mark.parametrize("which", ["validation", "test"])
 def test_validation_and_test_sets_at_30_and_40_percent(comparisons, which):
     """All three measures at 30 % (2 %) and 40 % (5 %) of the span.  Holds for the default draw;
-    over five draws the twist meets 2 % to 30 % in every cell, and at 40 % two draws of five
-    fail (docs/rom_training.md)."""
+    over five draws the twist meets 2 % to 30 % in every cell, and at 40 % it exceeds 5 % in four
+    draws of five, one of them with a case unsolved at a limit point of the ROM's path
+    (docs/rom_training.md)."""
     bad = _failures(comparisons, which, (0.3, 0.4))
     assert not bad, "\n".join(bad)
 
