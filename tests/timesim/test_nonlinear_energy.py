@@ -181,7 +181,9 @@ def test_conservative_wing_rom_energy_at_20_percent_semispan(flying_wing, conser
     "conservative ROM's own free vibration passes energy into coordinates its training states "
     "barely excite (torsion4 to -0.036 against a training range [-0.0037, 0.0013], flap4 3.6 "
     "times its range) and diverges at 16.5 periods: its quartic energy is not bounded below "
-    "there, although its Hessian is positive definite along the static path (+-30 %)"))
+    "there, although its Hessian is positive definite along the static path (+-30 %); held to a "
+    "sum of squares it conserves energy but misses the static deflection by up to 55 % "
+    "(docs/rom_training.md)"))
 def test_conservative_wing_rom_energy_at_30_percent_semispan(flying_wing, conservative_rom):
     """As above at 30 % of the semispan (the requirement)."""
     assert _wing_free_vibration(flying_wing, conservative_rom, 0.3) < 1e-4
