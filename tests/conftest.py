@@ -1,10 +1,16 @@
 """Test-session set-up: single-threaded BLAS (the matrices here are small; threads on a shared
-2-core machine only add noise)."""
+2-core machine only add noise), and Ctrl-C as from a terminal: a test run started in the
+background of a non-interactive shell inherits SIGINT ignored, and so would every process a test
+starts, so that the Ctrl-C tests would see no interrupt."""
 
 import os
+import signal
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 import pytest  # noqa: E402
