@@ -15,7 +15,10 @@ one of the training loads.  ``--seeds N`` identifies with the training draws see
 reports each one's worst errors per set ("worst_by_seed").  ``--oracle`` also refits the cubic on
 the training states plus the FE states of the held-out loads themselves ("oracle_worst"): no
 training design can do better than that fit in this basis, so it separates what the cubic form
-and the basis can carry from what the training loads miss.  ``--conservative`` measures the
+and the basis can carry from what the training loads miss.  ``--oracle-case NAME
+[--oracle-weight K]`` refits with K copies of one held-out load's FE states ("weighted_oracle":
+that case's twist error per level and the others' worst): whether the form carries the case at
+any weight.  ``--conservative`` measures the
 conservative (strain-energy) ROM of :mod:`simulator.rom.energy` instead of the regression ROM.
 """
 
@@ -176,6 +179,34 @@ def oracle_worst(mesh: BeamMesh, fixed: np.ndarray, ident, held_out: dict, setti
     return worst_errors(cases)
 
 
+def weighted_oracle(mesh: BeamMesh, fixed: np.ndarray, ident, held_out: dict, settings: IdentificationSettings,
+                    case: str, weight: int, fractions=(0.1, 0.2, 0.3, 0.4)) -> dict:
+    """The cubic refitted on the training states plus ``weight`` copies of the FE states of the
+    one held-out load whose name contains ``case`` (9 levels up to 45 % of the span): whether
+    the form in this basis can carry that case at all, and what it costs the others.  Returns
+    {"case", "weight", "twist_error" (per fraction), "others_worst" (per set)}."""
+    names = [k for k in held_out if case in k]
+    if len(names) != 1:
+        raise ValueError(f"--oracle-case {case!r} matches {len(names)} held-out loads: {sorted(held_out)}")
+    load = scale_to_tip_deflection(mesh, fixed, held_out[names[0]][1], 0.45)
+    wide = dataclasses.replace(settings, increments_per_case=9, envelope_twist=1.0,
+                               envelope_deflection=10.0, envelope_chord=1.0)
+    extra, _ = solve_training_states(mesh, fixed, load[None], wide)
+    d, rep = ident.data, (lambda a: np.concatenate([a] * weight))
+    both = dataclasses.replace(
+        d, displacement=np.vstack([d.displacement, rep(extra.displacement)]),
+        nodal_load=np.vstack([d.nodal_load, rep(extra.nodal_load)]),
+        load_factor=np.concatenate([d.load_factor, rep(extra.load_factor)]),
+        case=np.concatenate([d.case] + [extra.case + d.case.max() + 1 + k for k in range(weight)]),
+        tip_deflection=np.concatenate([d.tip_deflection, rep(extra.tip_deflection)]))
+    rom, *_ = fit_rom(mesh, fixed, both, settings)
+    cases, _, _ = held_out_cases(mesh, fixed, rom, held_out, fractions, ident.case_loads)
+    mine = [c for c in cases if c["name"].startswith(names[0] + " @")]
+    return {"case": names[0], "weight": int(weight),
+            "twist_error": {f"{c['tip_deflection_frac_semispan']:.2f}": c["rel_error_twist"] for c in mine},
+            "others_worst": worst_errors([c for c in cases if c not in mine])}
+
+
 def seed_scatter(mesh: BeamMesh, fixed: np.ndarray, chord: np.ndarray, aero_load, settings: IdentificationSettings,
                  seeds, fractions=(0.1, 0.2, 0.3, 0.4)) -> dict:
     """Worst held-out errors per set of ROMs identified with other random training draws.
@@ -257,12 +288,19 @@ def main(argv=None) -> int:
                          " worst held-out errors per set (adds 'worst_by_seed' to the JSON)")
     ap.add_argument("--oracle", action="store_true",
                     help="also refit on the training plus the held-out states (adds 'oracle_worst')")
+    ap.add_argument("--oracle-case", metavar="NAME",
+                    help="refit with the FE states of the one held-out load whose name contains NAME "
+                         "added --oracle-weight times (adds 'weighted_oracle')")
+    ap.add_argument("--oracle-weight", type=int, default=100, metavar="K",
+                    help="copies of that load's states (default 100)")
     ap.add_argument("--conservative", action="store_true",
                     help="identify the conservative (strain-energy) ROM, IdentificationSettings("
                          "conservative=True), instead of the regression of Eq. 6")
     args = ap.parse_args(argv)
     if args.seeds < 0:
         ap.error(f"--seeds must be >= 0, got {args.seeds}")
+    if args.oracle_weight < 1:
+        ap.error(f"--oracle-weight must be >= 1, got {args.oracle_weight}")
     if args.model is None:
         mesh, fixed, chord = test_wing()
         aero_load = _strip().strip_theory_load(mesh, chord)
@@ -273,9 +311,16 @@ def main(argv=None) -> int:
     # the conservative ROM with the test loads and envelope its design was measured on
     settings = conservative_settings() if args.conservative else IdentificationSettings()
     res = run_benchmark(mesh, fixed, chord, aero_load=aero_load, settings=settings)
-    if args.oracle:
+    if args.oracle or args.oracle_case:
         ident = identify_rom(mesh, fixed, aero_load, settings)
+    if args.oracle:
         res["oracle_worst"] = oracle_worst(mesh, fixed, ident, held_out_loads(mesh, chord), settings)
+    if args.oracle_case:
+        try:
+            res["weighted_oracle"] = weighted_oracle(mesh, fixed, ident, held_out_loads(mesh, chord), settings,
+                                                     args.oracle_case, args.oracle_weight)
+        except ValueError as exc:
+            ap.error(str(exc))
     if args.seeds:
         others = [s for s in range(args.seeds) if s != settings.seed]
         res["worst_by_seed"] = {str(settings.seed): res["worst"]} if settings.seed < args.seeds else {}
@@ -283,7 +328,8 @@ def main(argv=None) -> int:
     if args.json:
         keys = (("conservative", "cases", "worst", "identify_s", "identification_timings", "fit_residual",
                  "fe_solve_s", "rom_solve_s", "tangent_frequencies") + (("worst_by_seed",) if args.seeds else ())
-                + (("oracle_worst",) if args.oracle else ()))
+                + (("oracle_worst",) if args.oracle else ())
+                + (("weighted_oracle",) if args.oracle_case else ()))
         print(json.dumps({k: res[k] for k in keys}, indent=1))
         return 0
     kind = "conservative (strain-energy)" if res["conservative"] else "regression (Eq. 6)"
@@ -321,6 +367,12 @@ def main(argv=None) -> int:
     for set_name, row in res.get("oracle_worst", {}).items():
         print(f"  oracle fit (training + held-out states) {set_name:10s}: worst to 30 % {cell(row['to_30pct'])},"
               f" at 40 % {cell(row['at_40pct'])}")
+    if "weighted_oracle" in res:
+        w = res["weighted_oracle"]
+        print(f"  oracle fit with {w['weight']} copies of '{w['case']}': its twist error "
+              + ", ".join(f"{100 * v:.2f} % at {k}" for k, v in w["twist_error"].items() if v is not None))
+        for set_name, row in w["others_worst"].items():
+            print(f"    the other cases, {set_name:10s}: worst to 30 % {cell(row['to_30pct'])}, at 40 % {cell(row['at_40pct'])}")
     print(f"  force + tangent evaluation: {res['force_tangent_us']:.1f} us")
     print(f"  static solves: FE {res['fe_solve_s']:.2f} s, ROM {res['rom_solve_s']:.3f} s "
           f"(ROM {res['rom_fe_speed_ratio']:.0f}x faster)")
