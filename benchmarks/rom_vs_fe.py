@@ -158,23 +158,31 @@ def worst_errors(cases: list[dict]) -> dict:
     return out
 
 
+def _refit_with(mesh: BeamMesh, fixed: np.ndarray, ident, settings: IdentificationSettings,
+                loads: np.ndarray, copies: int = 1):
+    """The ROM refitted on ``ident``'s training states plus ``copies`` copies of the FE states of
+    ``loads`` (c, n_nodes, 6) at 9 levels each, every state kept (no envelope cut)."""
+    wide = dataclasses.replace(settings, increments_per_case=9, envelope_twist=1.0,
+                               envelope_deflection=10.0, envelope_chord=1.0)
+    extra, _ = solve_training_states(mesh, fixed, loads, wide)
+    d, rep = ident.data, (lambda a: np.concatenate([a] * copies))
+    both = dataclasses.replace(
+        d, displacement=np.vstack([d.displacement, rep(extra.displacement)]),
+        nodal_load=np.vstack([d.nodal_load, rep(extra.nodal_load)]),
+        load_factor=np.concatenate([d.load_factor, rep(extra.load_factor)]),
+        case=np.concatenate([d.case] + [extra.case + d.case.max() + 1 + k * (extra.case.max() + 1)
+                                        for k in range(copies)]),
+        tip_deflection=np.concatenate([d.tip_deflection, rep(extra.tip_deflection)]))
+    return fit_rom(mesh, fixed, both, settings)[0]
+
+
 def oracle_worst(mesh: BeamMesh, fixed: np.ndarray, ident, held_out: dict, settings: IdentificationSettings,
                  fractions=(0.1, 0.2, 0.3, 0.4)) -> dict:
     """Worst held-out errors per set of the cubic refitted on the training states plus the FE
     states of every held-out load at 9 levels up to 45 % of the span (an in-sample fit: the best
     the basis and the cubic form carry, whatever the training loads)."""
     loads = np.array([scale_to_tip_deflection(mesh, fixed, f, 0.45) for _, f in held_out.values()])
-    wide = dataclasses.replace(settings, increments_per_case=9, envelope_twist=1.0,
-                               envelope_deflection=10.0, envelope_chord=1.0)
-    extra, _ = solve_training_states(mesh, fixed, loads, wide)
-    d = ident.data
-    both = dataclasses.replace(
-        d, displacement=np.vstack([d.displacement, extra.displacement]),
-        nodal_load=np.vstack([d.nodal_load, extra.nodal_load]),
-        load_factor=np.concatenate([d.load_factor, extra.load_factor]),
-        case=np.concatenate([d.case, extra.case + d.case.max() + 1]),
-        tip_deflection=np.concatenate([d.tip_deflection, extra.tip_deflection]))
-    rom, *_ = fit_rom(mesh, fixed, both, settings)
+    rom = _refit_with(mesh, fixed, ident, settings, loads)
     cases, _, _ = held_out_cases(mesh, fixed, rom, held_out, fractions, ident.case_loads)
     return worst_errors(cases)
 
@@ -189,17 +197,7 @@ def weighted_oracle(mesh: BeamMesh, fixed: np.ndarray, ident, held_out: dict, se
     if len(names) != 1:
         raise ValueError(f"--oracle-case {case!r} matches {len(names)} held-out loads: {sorted(held_out)}")
     load = scale_to_tip_deflection(mesh, fixed, held_out[names[0]][1], 0.45)
-    wide = dataclasses.replace(settings, increments_per_case=9, envelope_twist=1.0,
-                               envelope_deflection=10.0, envelope_chord=1.0)
-    extra, _ = solve_training_states(mesh, fixed, load[None], wide)
-    d, rep = ident.data, (lambda a: np.concatenate([a] * weight))
-    both = dataclasses.replace(
-        d, displacement=np.vstack([d.displacement, rep(extra.displacement)]),
-        nodal_load=np.vstack([d.nodal_load, rep(extra.nodal_load)]),
-        load_factor=np.concatenate([d.load_factor, rep(extra.load_factor)]),
-        case=np.concatenate([d.case] + [extra.case + d.case.max() + 1 + k for k in range(weight)]),
-        tip_deflection=np.concatenate([d.tip_deflection, rep(extra.tip_deflection)]))
-    rom, *_ = fit_rom(mesh, fixed, both, settings)
+    rom = _refit_with(mesh, fixed, ident, settings, load[None], weight)
     cases, _, _ = held_out_cases(mesh, fixed, rom, held_out, fractions, ident.case_loads)
     mine = [c for c in cases if c["name"].startswith(names[0] + " @")]
     return {"case": names[0], "weight": int(weight),
