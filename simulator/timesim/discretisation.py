@@ -20,13 +20,19 @@ weight du, u'' a Dirac of weight dr and a doublet of weight du), the state jumps
 ``A B2 du``).  A zero-order hold (``r = 0``) and a first-order hold are both exact, for any
 length h of the interval: splitting an interval at points where the input has no breakpoint
 changes nothing but the rounding.  Error control: there is no truncation error; the only
-errors are those of the matrix exponential (scipy's scaling-and-squaring Pade approximant,
-backward error at the level of the unit round-off times ``||A h||``) and the round-off of the
-products, both checked by the tests (one long interval against many short ones).
+errors are those of the matrix functions (from the eigen-decomposition, forward error about
+the condition number of the eigenvectors times the unit round-off; else scipy's scaling-and-
+squaring Pade approximant, backward error at the level of the unit round-off times
+``||A h||``) and the round-off of the products, both checked by the tests (one long interval
+against many short ones).
 
-The exponentials are computed once per interval length and kept (``Propagator``): a
-co-simulation with a fixed communication step and fixed input delays uses only a handful of
-lengths.
+The matrices are computed once per interval length and kept (``Propagator``): a co-simulation
+with a fixed communication step and fixed input delays uses only a handful of lengths.  When A is
+diagonalisable with well-conditioned eigenvectors, a new length costs scalar functions of the
+eigenvalues and one real matrix product (:mod:`~simulator.timesim.spectral`, ``Phi = e^{Ah}``,
+``Gu = h phi1(Ah) B0``, ``Gr = h phi1(Ah) B1 + h^2 phi2(Ah) B0``) instead of the exponential of the
+augmented matrix, so communication steps that split the integration step into many different
+lengths stay cheap.
 """
 
 from __future__ import annotations
@@ -36,6 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+
+from .spectral import spectrum
 
 __all__ = ["DerivativeInputSystem", "Propagator"]
 
@@ -99,6 +107,23 @@ class Propagator:
         aug[:nx, nx + nu:] = system.B1
         aug[nx:nx + nu, nx + nu:] = np.eye(nu)
         self._aug = aug
+        # the eigen-decomposition of A, or None (then the augmented matrix exponential)
+        self.spectrum = spectrum(system.A)
+        if self.spectrum is not None:
+            c = self.spectrum.coefficients(np.hstack([np.eye(nx), system.B0, system.B1]))
+            self._coef = (c[:, :nx], c[:, nx:nx + nu], c[:, nx + nu:])
+
+    def compute(self, h: float, rows: slice | np.ndarray = slice(None),
+                weights: list[np.ndarray] | None = None) -> np.ndarray:
+        """[Phi, Gu, Gr] (rows, nx + 2 nu) for the length h >= 0, not cached; ``weights``: the
+        spectrum's weights at h if already evaluated (at least k = 0 .. 2)."""
+        nx = self.system.n_states
+        if self.spectrum is None:
+            return scipy.linalg.expm(self._aug * h)[:nx][rows]
+        e, p1, p2 = (self.spectrum.weights(h, 2) if weights is None else weights)[:3]
+        ci, c0, c1 = self._coef
+        scaled = np.hstack([e[:, None] * ci, p1[:, None] * c0, p1[:, None] * c1 + p2[:, None] * c0])
+        return self.spectrum.apply(scaled, rows)
 
     def matrices(self, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(Phi (nx, nx), Gu (nx, nu), Gr (nx, nu)) over an interval of length h >= 0."""
@@ -110,7 +135,7 @@ class Propagator:
         if not (np.isfinite(key) and key >= 0.0):
             raise ValueError(f"interval length {h!r} s must be finite and non-negative")
         nx, nu = self.system.n_states, self.system.n_inputs
-        e = scipy.linalg.expm(self._aug * key)[:nx]
+        e = self.compute(key)
         out = (e[:, :nx].copy(), e[:, nx:nx + nu].copy(), e[:, nx + nu:].copy())
         self._cache[key] = out
         if len(self._cache) > self._max:

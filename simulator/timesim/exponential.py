@@ -20,7 +20,9 @@ I], [0, 0, 0, 0]]`` (its first block row is ``[e^{Ah}, h phi1 Bn, h^2 phi2 Bn, h
 Al-Mohy and Higham 2011).  Only the generalised coordinates of the stages enter N, so the
 stages are formed on their first n rows.  The scheme is of order 4 (checked against a
 DOP853 solution by the tests); with N = 0 it is the exact linear step.  The matrices are kept
-per step length (a handful on a fixed grid).
+per step length (a handful on a fixed grid); a new length costs one real matrix product per
+matrix when A has a well-conditioned eigen-decomposition (:mod:`~simulator.timesim.spectral`),
+else the exponentials of the augmented matrices.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ class ExponentialStepper:
     """
 
     def __init__(self, system: DerivativeInputSystem, coupling: np.ndarray,
-                 load: Callable[[np.ndarray], np.ndarray], max_cached: int = 64):
+                 load: Callable[[np.ndarray], np.ndarray], max_cached: int = 128):
         self.system = system
         self.propagator = Propagator(system, max_cached)
         nx = system.n_states
@@ -58,6 +60,24 @@ class ExponentialStepper:
         self._max = int(max_cached)
         self._z = np.empty(nx + 2 * system.n_inputs)
         self._loads = np.empty(3 * self.n)
+        spec = self.propagator.spectrum
+        self._spectral = None if spec is None else (spec, spec.coefficients(coupling))
+
+    def _spectral_matrices(self, h: float) -> tuple[np.ndarray, ...]:
+        """The matrices of :meth:`matrices` from the eigen-decomposition of A
+        (:mod:`~simulator.timesim.spectral`): the same functions of A, one real product each."""
+        spec, cb = self._spectral
+        n = self.n
+        full, half = spec.weights(h, 3), spec.weights(0.5 * h, 2)
+        lin = np.vstack([self.propagator.compute(h, weights=full),
+                         self.propagator.compute(0.5 * h, slice(0, n), weights=half)])
+        e_half, p1_half = half[:2]
+        k_half = spec.apply(p1_half[:, None] * cb, slice(0, n))
+        ek_half = spec.apply((e_half * p1_half)[:, None] * cb, slice(0, n))
+        _, p1, p2, p3 = full
+        w = (p1 - 3.0 * p2 / h + 4.0 * p3 / h**2, 2.0 * (p2 / h - 2.0 * p3 / h**2), 4.0 * p3 / h**2 - p2 / h)
+        f = spec.apply(np.hstack([wk[:, None] * cb for wk in w]))
+        return lin, k_half, ek_half, f
 
     def _phi(self, h: float) -> tuple[np.ndarray, ...]:
         """(e^{Ah}, h phi1 Bn, h^2 phi2 Bn, h^3 phi3 Bn)."""
@@ -81,21 +101,25 @@ class ExponentialStepper:
         if not (np.isfinite(key) and key > 0.0):
             raise ValueError(f"step length {h!r} s must be finite and positive")
         n = self.n
-        phi_h, gu_h, gr_h = self.propagator.matrices(key)
-        phi_half, gu_half, gr_half = self.propagator.matrices(0.5 * key)
-        e_half, p1_half, _, _ = self._phi(0.5 * key)
-        _, p1, p2, p3 = self._phi(key)
-        k_half = p1_half[:n]                                     # (h/2) phi1(A h/2) Bn, xi rows
-        ek_half = (e_half @ p1_half)[:n]                         # e^{A h/2} (h/2) phi1(A h/2) Bn
-        # h [f1, 2 f2, f3] Bn with h^k phi_k Bn = p_k
-        f1 = p1 - 3.0 * p2 / key + 4.0 * p3 / key ** 2
-        f2 = 2.0 * (p2 / key - 2.0 * p3 / key ** 2)
-        f3 = 4.0 * p3 / key ** 2 - p2 / key
-        # one product for the linear propagations L_h (all rows) and L_{h/2} (xi rows) of
-        # [x; u; r_u]
-        lin = np.vstack([np.hstack([phi_h, gu_h, gr_h]), np.hstack([phi_half[:n], gu_half[:n], gr_half[:n]])])
+        if self._spectral is not None:
+            lin, k_half, ek_half, f = self._spectral_matrices(key)
+        else:
+            phi_h, gu_h, gr_h = self.propagator.matrices(key)
+            phi_half, gu_half, gr_half = self.propagator.matrices(0.5 * key)
+            e_half, p1_half, _, _ = self._phi(0.5 * key)
+            _, p1, p2, p3 = self._phi(key)
+            k_half = p1_half[:n]                                 # (h/2) phi1(A h/2) Bn, xi rows
+            ek_half = (e_half @ p1_half)[:n]                     # e^{A h/2} (h/2) phi1(A h/2) Bn
+            # h [f1, 2 f2, f3] Bn with h^k phi_k Bn = p_k
+            f = np.hstack([p1 - 3.0 * p2 / key + 4.0 * p3 / key ** 2,
+                           2.0 * (p2 / key - 2.0 * p3 / key ** 2),
+                           4.0 * p3 / key ** 2 - p2 / key])
+            # one product for the linear propagations L_h (all rows) and L_{h/2} (xi rows) of
+            # [x; u; r_u]
+            lin = np.vstack([np.hstack([phi_h, gu_h, gr_h]),
+                             np.hstack([phi_half[:n], gu_half[:n], gr_half[:n]])])
         out = (np.ascontiguousarray(lin), np.ascontiguousarray(k_half), np.ascontiguousarray(ek_half),
-               np.ascontiguousarray(np.hstack([f1, f2, f3])))
+               np.ascontiguousarray(f))
         self._cache[key] = out
         if len(self._cache) > self._max:
             self._cache.popitem(last=False)

@@ -58,9 +58,13 @@ def test_fmpy_outputs_are_the_python_model(flexwing_fmu, linear_trim_model_fmu):
     x0 = model.velocity_state("pitch", PARAMS["initial_pitch_rate"]) + \
         model.velocity_state("first wing bending", PARAMS["initial_q1_rate"])
     ref = simulate(model, res["time"], x0=x0, hold=Hold.ZERO_ORDER)
+    # the same exact propagation to rounding: the FMU's and fmpy's times differ in their last
+    # bits, so nearby lengths get their own transition matrices, which agree to about
+    # cond(V) u (eigenvector condition ~2e3, :mod:`simulator.timesim.spectral`); 1e-12 of each
+    # output's peak then bounds the difference of the 100 steps
     for name in OUTPUTS:
-        np.testing.assert_allclose(res[name], ref[:, model.output_names.index(name)], rtol=1e-12, atol=1e-14,
-                                   err_msg=name)
+        r = ref[:, model.output_names.index(name)]
+        np.testing.assert_allclose(res[name], r, rtol=1e-12, atol=1e-12 * np.abs(r).max(), err_msg=name)
 
 
 @pytest.fixture(scope="module")
