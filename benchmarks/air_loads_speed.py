@@ -41,7 +41,7 @@ import numpy as np
 
 from simulator.aero import vlm
 from simulator.aero.air_loads import SteadyAeroModel, air_loads, steady_aero_model
-from simulator.aero.lattice import deform_lattice
+from simulator.aero.planform import deform_lattice
 from simulator.aero.spline import beam_spline, box_forces
 from simulator.model.toml_io import load_model
 from simulator.structure.rotation import exp_so3

@@ -43,8 +43,9 @@ import time
 import numpy as np
 
 from simulator.aero import dlm
-from simulator.aero.lattice import build_lattice, panelaero_aerogrid, rectangular_wing
+from simulator.aero.lattice import panelaero_aerogrid
 from simulator.aero.options import KernelMethod
+from simulator.aero.planform import build_lattice, rectangular_wing
 
 SPAN = 4.80
 C_REF = 1.345 / 4.80

@@ -2,9 +2,14 @@
 
 Modules (data flow: planform -> lattice -> AIC -> spline -> GAF -> RFA)
 
-* :mod:`~simulator.aero.lattice`  boxes: :class:`Planform` -> :class:`Lattice`, deformed lattices
+* :mod:`~simulator.aero.planform` lifting surfaces: :class:`Planform` -> box grid -> lattice,
+  deformed lattices on the beam reference line
+* :mod:`~simulator.aero.lattice`  boxes: :class:`Lattice`, merging, y = 0 mirror symmetry
 * :mod:`~simulator.aero.vlm`      steady horseshoe vortex lattice, Prandtl-Glauert, steady loads
-* :mod:`~simulator.aero.dlm`      oscillatory doublet lattice (RTM 1998 quartic, non-planar)
+* :mod:`~simulator.aero.dlm`      oscillatory doublet lattice (RTM 1998 quartic, non-planar);
+  its kernel functions and integrals (:mod:`~simulator.aero.dlm_kernel`), spanwise quadrature
+  weights (:mod:`~simulator.aero.dlm_weights`) and incremental part D1 + D2 at the kernel
+  points (:mod:`~simulator.aero.dlm_increment`)
 * :mod:`~simulator.aero.spline`   beam spline (rigid arms), box motions, downwash, nodal loads
 * :mod:`~simulator.aero.gaf`      generalised aerodynamic forces Q(k)
 * :mod:`~simulator.aero.rfa`      Roger rational function approximation, aero states

@@ -37,8 +37,9 @@ from enum import Enum
 import numpy as np
 
 from simulator.aero.aircraft_planforms import LatticeDensity, model_planforms
-from simulator.aero.lattice import Lattice, Planform, SurfaceGrid, deform_lattice, planform_grid
+from simulator.aero.lattice import Lattice
 from simulator.aero.options import check_option
+from simulator.aero.planform import Planform, SurfaceGrid, deform_lattice, planform_grid
 from simulator.aero.spline import beam_spline, box_forces, control_surface_motion, nodal_loads
 from simulator.aero.vlm import freestream_direction, freestream_downwash, steady_pressure
 from simulator.model.aircraft import Airfoil, AircraftModel, Role

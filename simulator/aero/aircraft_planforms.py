@@ -1,6 +1,6 @@
 """Lifting surfaces of an aircraft model as lattice planforms.
 
-Each lifting component becomes one :class:`~simulator.aero.lattice.Planform`, twisting about its
+Each lifting component becomes one :class:`~simulator.aero.planform.Planform`, twisting about its
 elastic axis (so that a deformed lattice follows the beam it is splined to), with its control
 surfaces placed by station coordinate. Box density is set per metre of span, so a refined model
 keeps its aspect ratio of boxes.
@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simulator.aero.lattice import Lattice, Planform, build_lattice
+from simulator.aero.lattice import Lattice
+from simulator.aero.planform import Planform, build_lattice
 from simulator.model.aircraft import AircraftModel, Role
 
 

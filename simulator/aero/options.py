@@ -9,10 +9,10 @@ that a reader converts them at the user edge with ``Symmetry("symmetric")`` (whi
 * :class:`Symmetry`: ``SYMMETRIC``, ``ANTISYMMETRIC``; ``None`` = no symmetry plane
   (vlm, dlm, gaf)
 * :class:`KernelMethod`: ``QUARTIC`` (RTM 1998, default), ``PARABOLIC`` (Rodden et al. 1971)
-  (dlm, gaf)
-* :class:`KernelApproximation`: ``DESMARAIS`` (12 terms), ``LASCHKA`` (11 terms) (dlm)
+  (dlm, dlm_weights, gaf)
+* :class:`KernelApproximation`: ``DESMARAIS`` (12 terms), ``LASCHKA`` (11 terms) (dlm_kernel)
 * :class:`SteadyPart`: ``VLM`` (default), ``KERNEL`` (dlm)
-* :class:`Spacing`: ``UNIFORM``, ``COSINE`` (lattice)
+* :class:`Spacing`: ``UNIFORM``, ``COSINE`` (planform)
 * :class:`SplineInterpolation`: ``LINEAR`` (default), ``NEAREST`` (spline)
 * :class:`LoadMethod`: ``PRESSURE`` (default), ``KUTTA_JOUKOWSKI`` (vlm)
 * :class:`RigidBodyDof`: ``X``, ``Y``, ``Z``, ``ROLL``, ``PITCH``, ``YAW`` (spline)

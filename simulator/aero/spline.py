@@ -10,7 +10,7 @@ Attachment
 ----------
 Each box is attached, through its doublet (quarter-chord) point, to the point ``a`` of the
 reference line nearest to it in the y-z plane (a streamwise strip moves with the beam section
-at its span station, see :func:`simulator.aero.lattice.attach_to_polyline`).  The section
+at its span station, see :func:`simulator.aero.planform.attach_to_polyline`).  The section
 motion at ``a`` is
 
 * ``SplineInterpolation.LINEAR``: interpolated linearly between the two neighbouring nodes,
@@ -45,8 +45,9 @@ from typing import Sequence
 import numpy as np
 import scipy.sparse
 
-from .lattice import Lattice, attach_to_polyline
+from .lattice import Lattice
 from .options import RigidBodyDof, SplineInterpolation, check_option
+from .planform import attach_to_polyline
 
 __all__ = [
     "BeamSpline",

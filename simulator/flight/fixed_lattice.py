@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from simulator.aero.air_loads import AirLoads, DragPolar, SteadyAeroModel, elevon_downwash
-from simulator.aero.lattice import Lattice, deform_lattice
+from simulator.aero.lattice import Lattice
+from simulator.aero.planform import deform_lattice
 from simulator.aero.spline import BeamSpline, beam_spline, box_forces, nodal_loads
 from simulator.aero.vlm import freestream_direction, steady_pressure
 

@@ -45,8 +45,9 @@ import numpy as np
 
 from simulator.aero.aircraft_planforms import LatticeDensity
 from simulator.aero.air_loads import DragPolar, SteadyAeroModel, air_load_state, steady_aero_model
-from simulator.aero.lattice import Lattice, build_lattice, deform_lattice
+from simulator.aero.lattice import Lattice
 from simulator.aero.options import RigidBodyDof
+from simulator.aero.planform import build_lattice, deform_lattice
 from simulator.aero.spline import beam_spline, box_motion
 from simulator.model.aircraft import AircraftModel, Role
 from simulator.rom.model import NonlinearROM

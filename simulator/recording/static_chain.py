@@ -4,7 +4,7 @@ The aircraft is held at its centre (a cantilever model at its root) and loaded b
 vortex-lattice lift distribution scaled to its weight (follower loads, as in ``flexwing run``),
 times a load factor rising from 0 to 1. Each frame is a converged geometrically nonlinear FE
 state (:func:`simulator.structure.statics.solve_static`, started from the previous one); its
-lattice is rebuilt on the deformed beam (:func:`simulator.aero.lattice.deform_lattice`, as the
+lattice is rebuilt on the deformed beam (:func:`simulator.aero.planform.deform_lattice`, as the
 steady air loads do) and drawn as a triangle mesh. The frame's "time" is the step count times a
 fixed interval: a load sweep shown as a time history.
 
@@ -20,7 +20,8 @@ import numpy as np
 
 from simulator.aero.aircraft_planforms import LatticeDensity
 from simulator.aero.air_loads import SteadyAeroModel, lift_distribution, steady_aero_model
-from simulator.aero.lattice import Lattice, deform_lattice
+from simulator.aero.lattice import Lattice
+from simulator.aero.planform import deform_lattice
 from simulator.model.aircraft import AircraftModel, Role
 from simulator.model.toml_io import load_model
 from simulator.rom.response import tip_response, wing_axes
@@ -94,7 +95,7 @@ def aircraft_frame(geometry: AircraftGeometry, displacement: np.ndarray, rotatio
     time         : s; scalars, body pose: as :class:`Frame`
 
     Beam axes: the deformed nodes of each component; surface: the lattice rebuilt on the
-    deformed beam (:func:`simulator.aero.lattice.deform_lattice`) as :func:`lattice_surface`.
+    deformed beam (:func:`simulator.aero.planform.deform_lattice`) as :func:`lattice_surface`.
     """
     stick, aero = geometry.stick, geometry.aero
     nodes = stick.mesh.nodes

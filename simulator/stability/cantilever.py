@@ -18,8 +18,8 @@ import numpy as np
 
 from simulator.aero.aircraft_planforms import LatticeDensity, model_planforms
 from simulator.aero.gaf import modal_gaf
-from simulator.aero.lattice import build_lattice
 from simulator.aero.options import Symmetry
+from simulator.aero.planform import build_lattice
 from simulator.aero.spline import beam_spline, box_motion
 from simulator.model.aircraft import AircraftModel, Role
 from simulator.structure.modal import ModalResult

@@ -59,7 +59,8 @@ import scipy.linalg
 from simulator.aero.air_loads import air_load_state
 from simulator.aero.dlm import downwash_to_pressure, prepare_doublet_lattice
 from simulator.aero.gaf import generalized_aerodynamic_forces
-from simulator.aero.lattice import Lattice, build_lattice
+from simulator.aero.lattice import Lattice
+from simulator.aero.planform import build_lattice
 from simulator.aero.rfa import RogerRFA
 from simulator.aero.spline import BeamSpline, BoxMotion, beam_spline, box_motion, control_surface_motion
 from simulator.flight.fixed_lattice import FixedLattice, fixed_lattice, fixed_lattice_loads

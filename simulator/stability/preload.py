@@ -10,7 +10,7 @@ as the studies of very flexible wings do):
    stiffness of the stressed elements; a dead force has no load stiffness) and the mass on the
    deformed geometry (:func:`~simulator.structure.statics.tangent_modes`), mass-normalised;
 3. their generalised aerodynamic forces by the doublet lattice on the deformed lifting surface
-   (each chordwise section moved rigidly with the beam, :func:`simulator.aero.lattice.deform_lattice`;
+   (each chordwise section moved rigidly with the beam, :func:`simulator.aero.planform.deform_lattice`;
    the root plane a symmetry plane, the wall the wing is clamped to), splined to the deformed
    beam;
 4. the Roger fit, the aeroelastic state matrix over the speed sweep at the given air density,
@@ -31,8 +31,8 @@ import numpy as np
 
 from simulator.aero.aircraft_planforms import LatticeDensity, model_planforms
 from simulator.aero.gaf import modal_gaf
-from simulator.aero.lattice import deform_lattice
 from simulator.aero.options import Symmetry
+from simulator.aero.planform import deform_lattice
 from simulator.aero.rfa import fit_roger
 from simulator.aero.spline import beam_spline, box_motion
 from simulator.model.aircraft import Role

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simulator.aero.aircraft_planforms import LatticeDensity
-from simulator.aero.lattice import build_lattice
+from simulator.aero.planform import build_lattice
 from simulator.flight.condition import FlightCondition
 from simulator.flight.trim import TrimModel, TrimSettings, TrimState, TrimVariant, tip_deflection, trim, trim_model
 from simulator.model.aircraft import AircraftModel, Role

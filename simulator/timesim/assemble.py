@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from simulator.aero.lattice import Lattice, build_lattice
+from simulator.aero.lattice import Lattice
+from simulator.aero.planform import build_lattice
 from simulator.aero.spline import BoxMotion, beam_spline
 from simulator.flight.condition import FlightCondition
 from simulator.flight.trim import TrimModel, TrimState, TrimVariant, gravity_loads, trim, trimmed_lattice

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from simulator.aero.lattice import build_lattice, rectangular_wing
+from simulator.aero.planform import build_lattice, rectangular_wing
 
 from .lattices import C_REF, SPAN, curved_wing
 

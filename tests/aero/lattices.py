@@ -5,7 +5,7 @@ The reference flying wing: span 4.80 m, area 1.345 m^2, mean chord c = S / b = 0
 
 import numpy as np
 
-from simulator.aero.lattice import Planform
+from simulator.aero.planform import Planform
 
 SPAN = 4.80
 C_REF = 1.345 / 4.80

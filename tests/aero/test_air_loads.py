@@ -21,7 +21,7 @@ from simulator.aero.air_loads import (
     steady_aero_model,
     wing_test_load,
 )
-from simulator.aero.lattice import build_lattice, deform_lattice, rectangular_wing
+from simulator.aero.planform import build_lattice, deform_lattice, rectangular_wing
 from simulator.aero.vlm import freestream_downwash, steady_loads, steady_pressure
 from simulator.model.aircraft import Airfoil, ControlSurface, Role
 from simulator.model.toml_io import load_model

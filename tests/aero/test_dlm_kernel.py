@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from simulator.aero import dlm, vlm
-from simulator.aero.lattice import build_lattice, mirror_lattice, rectangular_wing
+from simulator.aero import dlm, dlm_kernel, dlm_weights, vlm
+from simulator.aero.lattice import mirror_lattice
 from simulator.aero.options import KernelApproximation, SteadyPart, Symmetry
+from simulator.aero.planform import build_lattice, rectangular_wing
 
 from .lattices import C_REF, SPAN
 
@@ -31,7 +32,7 @@ def test_kernel_integrals_against_quadrature(approximation, tol):
     Desmarais' 12 terms, 5.3e-3 for Laschka's 11)."""
     for u1 in (-3.0, -0.7, 0.0, 0.4, 2.5):
         for kappa in (0.0, 0.3, 1.5, 4.0):
-            i1, i2 = dlm.kernel_integrals(np.array([u1]), np.array([kappa]), approximation)
+            i1, i2 = dlm_kernel.kernel_integrals(np.array([u1]), np.array([kappa]), approximation)
             assert abs(i1[0] - _exact_integral(u1, kappa, 1.5)) < tol
             assert abs(i2[0] - _exact_integral(u1, kappa, 2.5)) < tol
 
@@ -40,7 +41,7 @@ def test_kernel_functions_reduce_to_steady_at_zero_frequency():
     x0 = np.array([-0.5, -0.1, 0.05, 0.3, 2.0])
     r1 = np.array([0.2, 0.5, 0.1, 1.0, 0.3])
     for mach in (0.0, 0.5):
-        k1, k2, k10, k20 = dlm.kernel_functions(x0, r1, 0.0, mach)
+        k1, k2, k10, k20 = dlm_kernel.kernel_functions(x0, r1, 0.0, mach)
         assert np.allclose(k1, k10, atol=2e-5)
         assert np.allclose(k2, k20, atol=2e-5)
 
@@ -49,8 +50,8 @@ def test_line_integrals_against_quadrature():
     """Closed-form moment integrals of the doublet line (non-planar near field)."""
     e = 0.3
     for y, z in ((0.1, 0.05), (0.31, 0.02), (0.6, 0.2), (-0.45, 0.4), (0.0, 0.5)):
-        I, J = dlm.line_integrals(np.array([y]), np.array([z]), np.array([e]),
-                                  np.array([False]))
+        I, J = dlm_weights.line_integrals(np.array([y]), np.array([z]), np.array([e]),
+                                          np.array([False]))
         for n in range(5):
             qi = quad(lambda t: t ** n / ((y - t) ** 2 + z * z), -e, e, points=[y], limit=200)[0]
             qj = quad(lambda t: t ** n / ((y - t) ** 2 + z * z) ** 2, -e, e, points=[y],
@@ -66,7 +67,7 @@ def test_weights_continuous_between_closed_form_and_gauss():
     y = np.array([0.1 + 2.0 * 0.1 * 0.999, 0.1 + 2.0 * 0.1 * 1.001])   # pole at 2e, both sides
     for planar in (False, True):
         zz = z if not planar else np.zeros(2)
-        g1, g2 = dlm.kernel_weights(y, zz, e, np.array([planar, planar]))
+        g1, g2 = dlm_weights.kernel_weights(y, zz, e, np.array([planar, planar]))
         assert np.allclose(g1[0], g1[1], rtol=2e-2)
         # exact identity for the weights: they integrate the polynomial 1 exactly
         for yi, zi, gi in zip(y, zz, g1):

@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 from simulator.aero import dlm
-from simulator.aero.lattice import build_lattice, panelaero_aerogrid, rectangular_wing
+from simulator.aero.lattice import panelaero_aerogrid
 from simulator.aero.options import KernelMethod, SteadyPart, Symmetry
+from simulator.aero.planform import build_lattice, rectangular_wing
 
 # --------------------------------------------------------------------------------------------
 # Blair (WL-TR-92-3028) hand calculation

@@ -88,7 +88,7 @@ def test_deformed_twisted_lattice_against_panelaero():
     lattice keeps (n_x u / beta) and PanelAero's drops (with n_x zeroed they agree)."""
     from scipy.spatial.transform import Rotation
     from simulator.aero import vlm
-    from simulator.aero.lattice import deform_lattice, rectangular_wing
+    from simulator.aero.planform import deform_lattice, rectangular_wing
 
     from .lattices import SPAN
     h = SPAN / 2

@@ -4,13 +4,15 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from simulator.aero.lattice import (
-    ControlSurface,
     Lattice,
+    mirror_permutation,
+    panelaero_aerogrid,
+)
+from simulator.aero.planform import (
+    ControlSurface,
     Planform,
     build_lattice,
     deform_lattice,
-    mirror_permutation,
-    panelaero_aerogrid,
     rectangular_wing,
 )
 

@@ -4,8 +4,7 @@ rejected with a TypeError naming the argument and the allowed members."""
 import numpy as np
 import pytest
 
-from simulator.aero import dlm, gaf, spline, vlm
-from simulator.aero.lattice import Planform, build_lattice, rectangular_wing
+from simulator.aero import dlm, dlm_kernel, dlm_weights, gaf, spline, vlm
 from simulator.aero.options import (
     KernelApproximation,
     KernelMethod,
@@ -17,6 +16,7 @@ from simulator.aero.options import (
     Symmetry,
     check_option,
 )
+from simulator.aero.planform import Planform, build_lattice, rectangular_wing
 
 
 @pytest.fixture(scope="module")
@@ -42,13 +42,14 @@ def _calls(lat, nodes):
         ("method", KernelMethod, lambda v: dlm.prepare_doublet_lattice(lat, method=v)),
         ("method", KernelMethod, lambda v: dlm.downwash_to_pressure_matrices(
             lat, 0.0, [0.1], 0.5, method=v)),
-        ("method", KernelMethod, lambda v: dlm.kernel_weights(
+        ("method", KernelMethod, lambda v: dlm_weights.kernel_weights(
             [1.0], [0.0], [0.1], [True], method=v)),
         ("method", KernelMethod, lambda v: gaf.modal_gaf(
             lat, [0.1], 0.5, spline.rigid_body_motion(lat, dofs=RigidBodyDof.Z), method=v)),
         ("steady", SteadyPart, lambda v: dlm.prepare_doublet_lattice(lat, steady=v)),
-        ("approximation", KernelApproximation, lambda v: dlm.kernel_integrals([0.5], [1.0], v)),
-        ("approximation", KernelApproximation, lambda v: dlm.kernel_functions(
+        ("approximation", KernelApproximation, lambda v: dlm_kernel.kernel_integrals(
+            [0.5], [1.0], v)),
+        ("approximation", KernelApproximation, lambda v: dlm_kernel.kernel_functions(
             [0.1], [0.2], 1.0, 0.3, v)),
         ("span_spacing", Spacing, lambda v: Planform(le, [0.3, 0.3], span_spacing=v)),
         ("chord_spacing", Spacing, lambda v: Planform(le, [0.3, 0.3], chord_spacing=v)),

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from simulator.aero import dlm, gaf, rfa, spline, vlm
-from simulator.aero.lattice import Planform, build_lattice, rectangular_wing
 from simulator.aero.options import RigidBodyDof, SplineInterpolation
+from simulator.aero.planform import Planform, build_lattice, rectangular_wing
 
 from .lattices import C_REF, SPAN
 
@@ -17,7 +17,7 @@ def wing():
     """Tapered, swept flying-wing-like planform with elevons, 24 x 4 boxes, and its beam."""
     le = np.array([[0.12, -2.4, 0.05], [0.0, 0.0, 0.0], [0.12, 2.4, 0.05]])
     ch = np.array([0.18, 0.36, 0.18])
-    from simulator.aero.lattice import ControlSurface
+    from simulator.aero.planform import ControlSurface
     pf = Planform(le, ch, twist=np.radians([-2.0, 0.0, -2.0]), twist_axis=0.3, n_span=(12, 12),
                   n_chord=4, control_surfaces=(ControlSurface("left", 0.75, -2.1, -1.2),
                                                ControlSurface("right", 0.75, 1.2, 2.1)))

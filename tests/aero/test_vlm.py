@@ -30,8 +30,8 @@ import numpy as np
 import pytest
 
 from simulator.aero import vlm
-from simulator.aero.lattice import Planform, build_lattice, rectangular_wing
 from simulator.aero.options import LoadMethod, Symmetry
+from simulator.aero.planform import Planform, build_lattice, rectangular_wing
 
 from .lattices import C_REF, SPAN
 
@@ -211,7 +211,8 @@ def test_steady_pressure_mirror_halves_equal_the_full_solve():
     (sideslip: antisymmetric part); an asymmetric lattice takes the full solve.  Tolerance
     1e-12 relative (observed 5e-16)."""
     from scipy.spatial.transform import Rotation
-    from simulator.aero.lattice import deform_lattice, mirror_halves
+    from simulator.aero.lattice import mirror_halves
+    from simulator.aero.planform import deform_lattice
 
     h = SPAN / 2
     le = np.array([[0.2, -h, 0.0], [0.0, 0.0, 0.0], [0.2, h, 0.0]])

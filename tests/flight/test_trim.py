@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from simulator.aero.air_loads import air_load_state, elevon_downwash
-from simulator.aero.lattice import build_lattice
+from simulator.aero.planform import build_lattice
 from simulator.aero.vlm import freestream_downwash, steady_loads
 from simulator.flight.condition import FlightCondition
 from simulator.flight.fe_trim import held_node, trim_fe

@@ -35,7 +35,7 @@ import pytest
 
 from simulator.aero.air_loads import air_load_state
 from simulator.aero.aircraft_planforms import LatticeDensity
-from simulator.aero.lattice import build_lattice
+from simulator.aero.planform import build_lattice
 from simulator.flight.condition import FlightCondition
 from simulator.flight.loads import resultant
 from simulator.flight.trim import TrimVariant, trim

@@ -119,7 +119,7 @@ def test_any_communication_steps_give_the_same_trajectory(integrated_tables):
 
 
 def test_uniform_gust_forces_equal_the_quasi_steady_heave(linear_trim_model):
-    from simulator.aero.lattice import build_lattice
+    from simulator.aero.planform import build_lattice
     from simulator.flight.condition import FlightCondition
     from simulator.flight.trim import TrimVariant, trim
     from simulator.stability.flight_rfa import fit_quasi_steady_matched
