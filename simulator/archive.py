@@ -47,8 +47,16 @@ def _remove_stale_partials(path: Path) -> None:
 def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
     """Write ``path`` through ``write(binary file)`` atomically: into a partial file beside it,
     flushed to disk, then renamed over ``path``. On any failure or interruption the partial file
-    is removed and ``path`` is left as it was."""
+    is removed and ``path`` is left as it was.  A symbolic link is followed (its target is
+    replaced, the link kept); an existing file that is not a regular one (``/dev/stdout``, a
+    named pipe, a device) is written in place, since a stream cannot be replaced."""
     path = Path(path)
+    if path.is_symlink():
+        path = Path(os.path.realpath(path))
+    if path.exists() and not path.is_file() and not path.is_dir():
+        with open(path, "wb") as f:
+            write(f)
+        return path
     _remove_stale_partials(path)
     partial = _partial_path(path, os.getpid())
     try:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from collections.abc import Callable
@@ -140,7 +141,10 @@ def cmd_modes(args: argparse.Namespace) -> int:
     from simulator.structure.stick_model import build_stick_model
     from simulator.substructure.aircraft import assemble_aircraft
 
+    from simulator.run import check_chain
+
     model = load_model(args.model)
+    check_chain(model)  # what model check refuses, modes refuses too
     stick = build_stick_model(model)
     counts = {"--n-free": (args.n_free, "free"), "--n-clamped": (args.n_clamped, "clamped")}
     if not model.is_cantilever:
@@ -182,16 +186,27 @@ def _json_target(path: str | None) -> "Path | None":
     """The --json FILE of a command, checked before any computation (its folder must exist)."""
     from pathlib import Path
 
+    from simulator.run import check_output_file
+
     if path is None:
         return None
-    target = Path(path)
-    if target.is_dir():
-        raise OutputError(f"--json: {target} is a folder, not a file")
-    if not target.parent.is_dir():
-        raise OutputError(f"--json: the folder {target.parent} does not exist")
-    if not os.access(target.parent, os.W_OK):
-        raise OutputError(f"--json: the folder {target.parent} cannot be written")
-    return target
+    if not path.strip():
+        raise OutputError("--json: the file must be named, got an empty string")
+    return check_output_file(Path(path), "--json")
+
+
+MAX_WORKERS = 256  # the local executor's range (simulator.stability.executor.LocalExecutor)
+
+
+def _check_scheduler_address(address: str) -> None:
+    """--scheduler: ``[tcp://]HOST:PORT`` with PORT in [1, 65535], checked before connecting."""
+    rest = address.strip()
+    if rest.startswith("tcp://"):
+        rest = rest[len("tcp://"):]
+    host, _, port = rest.rpartition(":")
+    if not host or not port.isdigit() or not 1 <= int(port) <= 65535 or "/" in host:
+        raise UsageError(f"--scheduler: {address!r} is not a scheduler address [tcp://]HOST:PORT "
+                         "(PORT in [1, 65535]), e.g. tcp://127.0.0.1:8786")
 
 
 def _stability_input(args: argparse.Namespace):
@@ -214,7 +229,7 @@ def _stability_input(args: argparse.Namespace):
     overrides = {}
     if args.speeds is not None:
         n = args.speeds[2]
-        if n != int(n):
+        if not math.isfinite(n) or n != int(n):
             raise UsageError(f"--speeds: N must be an integer in [3, 2000], got {n:g}")
         overrides.update(speed_min=args.speeds[0], speed_max=args.speeds[1], n_speeds=int(n))
     if args.altitude is not None:
@@ -297,11 +312,20 @@ def cmd_stability(args: argparse.Namespace) -> int:
     model_path, settings = _stability_input(args)
     preload = isinstance(settings, PreloadScenario)
     model = None if preload else load_model(model_path)
-    plots, created = _plots_folder(args)
+    if model is not None and model.is_cantilever:
+        raise UsageError(f"stability: {model.source} is a cantilever wing; a speed sweep needs a free aircraft "
+                         "(a centre body and two wings); a cantilever's flutter is a preload scenario's "
+                         "([preload], see scenarios/)")
+    if model is not None:
+        from simulator.run import check_chain
+
+        check_chain(model, density=settings.lattice)
+    if args.workers > MAX_WORKERS:
+        raise UsageError(f"--workers: {args.workers} is outside the allowed range [1, {MAX_WORKERS}]")
+    if args.scheduler is not None:
+        _check_scheduler_address(args.scheduler)
     from simulator.stability.executor import executor_for
 
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise UsageError("--scheduler: the address must be named, e.g. tcp://127.0.0.1:8786")
     executor = executor_for(args.scheduler, args.workers)
     if args.scheduler is not None:
         try:  # refuse an unreachable scheduler before any computation
@@ -363,6 +387,9 @@ def cmd_onset(args: argparse.Namespace) -> int:
     if model.is_cantilever:
         raise UsageError(f"onset: {model.source} is a cantilever wing; the onset of body-freedom flutter needs a "
                          "free aircraft (a centre body and two wings)")
+    from simulator.run import check_chain
+
+    check_chain(model, density=settings.lattice)
     plots, created = _plots_folder(args)
     t0 = time.perf_counter()
     try:
@@ -386,12 +413,24 @@ def cmd_fmu_build(args: argparse.Namespace) -> int:
 
     from fmu.build import FmuSettings, build_fmu
 
+    from simulator.run import check_chain, check_output_file, prepare_output, remove_empty
+
+    if not str(args.out).strip():
+        raise OutputError("--out: the output folder must be named, got an empty string")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise OutputError(f"--out: {out} is an existing file, not a folder")
-    load_model(args.model)  # bad model files are refused before the build
-    with stage("FMU build"):
-        path = build_fmu(FmuSettings(model=args.model), out)
+    model = load_model(args.model)  # bad model files are refused before the build
+    if model.is_cantilever:
+        raise UsageError(f"fmu build: {model.source} is a cantilever wing; the FMU's flight model needs a free "
+                         "aircraft (a centre body and two wings)")
+    check_chain(model)
+    created = prepare_output(out)
+    try:
+        check_output_file(out / "FlexWing.fmu", "--out")
+        with stage("FMU build"):
+            path = build_fmu(FmuSettings(model=args.model), out)
+    except BaseException:
+        remove_empty(created)
+        raise
     print(f"FMU written to {path}")
     return 0
 
@@ -400,9 +439,14 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from simulator.recording import RecordingReadError, replay
 
     try:
-        return replay(args.file, web=args.web)  # a missing or non-recording file: OutputError
+        status = replay(args.file, web=args.web)  # a missing or non-recording file: OutputError
     except RecordingReadError as exc:
         raise UsageError(f"replay: {exc}") from None
+    if status != 0:
+        hint = "" if args.web else "; a native window needs a display, --web serves the viewer to a browser instead"
+        print(f"flexwing: error: replay: the rerun viewer ended with status {status}{hint}", file=sys.stderr)
+        return EXIT_FAILED
+    return 0
 
 
 def _add_study_arguments(parser: argparse.ArgumentParser, plots: str) -> None:

@@ -14,6 +14,7 @@ scenario the job is the built-in flying wing's body-freedom-flutter study
 from __future__ import annotations
 
 import json
+import os
 import sys
 import tempfile
 import time
@@ -73,14 +74,42 @@ def _stderr_notice(message: str) -> None:
     print(f"flexwing: notice: {message}", file=sys.stderr)
 
 
-def check_chain(model: AircraftModel, settings: IdentificationSettings = IdentificationSettings()) -> None:
+def check_control_surfaces(model: AircraftModel, density: LatticeDensity | None = None) -> None:
+    """A free aircraft trims in pitch with its control surfaces: it needs one, and each must
+    hold at least one box of the lattice of ``density`` (None: the stability study's default);
+    ModelError naming the surface."""
+    if model.is_cantilever:
+        return
+    from simulator.aero.aircraft_planforms import model_lattice
+    from simulator.stability.study import StudySettings
+
+    density = StudySettings().lattice if density is None else density
+    src = model.source
+    lattice = model_lattice(model, density)
+    if not lattice.control_surface_names:
+        raise ModelError(f"{src}: components: the aircraft has no control surface; its trim needs at least one "
+                         "trailing-edge control surface ([[components.<wing>.control_surfaces]])")
+    counts = np.bincount(lattice.control_surface[lattice.control_surface >= 0],
+                         minlength=len(lattice.control_surface_names))
+    for name, count in zip(lattice.control_surface_names, counts):
+        if count == 0:
+            width = 1.0 / density.boxes_per_metre
+            raise ModelError(f"{src}: control surface {name!r} covers no box of the lattice (boxes about "
+                             f"{width:.3g} m wide spanwise, {density.boxes_per_metre:g} per metre): make it "
+                             "wider or the lattice finer")
+
+
+def check_chain(model: AircraftModel, settings: IdentificationSettings = IdentificationSettings(),
+                density: LatticeDensity | None = None) -> None:
     """What the chain needs of a model beyond the ranges of its fields, checked in about 0.2 s
     before any long computation; ModelError naming the file, the component and the reason.
 
     * the free-free model has its six rigid-body modes (a well-conditioned stiffness matrix);
     * the right wing's lowest clamped modes hold the flap, chord and torsion modes the ROM
       basis takes (the first step of the identification, :func:`simulator.rom.basis.build_basis`);
-    * the right wing lifts at the test incidence (``MIN_TEST_LIFT_COEFFICIENT``).
+    * the right wing lifts at the test incidence (``MIN_TEST_LIFT_COEFFICIENT``);
+    * a free aircraft has control surfaces, each on boxes of the lattice of ``density``
+      (:func:`check_control_surfaces`).
     """
     src = model.source
     stick = build_stick_model(model)
@@ -120,6 +149,7 @@ def check_chain(model: AircraftModel, settings: IdentificationSettings = Identif
             f"incidence; it needs |C_L| >= {MIN_TEST_LIFT_COEFFICIENT:g} (airfoil.zero_lift_alpha_deg "
             "and twist_deg bring the wing close to zero lift there)"
         )
+    check_control_surfaces(model, density)
 
 
 def right_wing_rom(
@@ -170,6 +200,28 @@ def prepare_output(out: Path) -> list[Path]:
         remove_empty(created)
         raise OutputError(f"{out}: the output folder (--out) cannot be written: {exc.strerror or exc}") from None
     return created
+
+
+def check_output_file(path: Path, option: str) -> Path:
+    """A file the command will write (atomically, :func:`simulator.archive.atomic_write`),
+    checked before any computation: not a folder, its folder existing and taking a new file
+    (tried), or an existing stream (``/dev/stdout``, a pipe) open for writing; OutputError
+    naming ``option`` otherwise."""
+    target = Path(os.path.realpath(path)) if path.is_symlink() else path
+    if target.is_dir():
+        raise OutputError(f"{option}: {path} is a folder, not a file")
+    if target.exists() and not target.is_file():
+        if not os.access(target, os.W_OK):
+            raise OutputError(f"{option}: {path} cannot be written")
+        return path
+    if not target.parent.is_dir():
+        raise OutputError(f"{option}: the folder {target.parent} does not exist")
+    try:
+        with tempfile.TemporaryFile(dir=target.parent):
+            pass
+    except OSError as exc:
+        raise OutputError(f"{option}: the folder {target.parent} cannot be written: {exc.strerror or exc}") from None
+    return path
 
 
 def remove_empty(folders: list[Path]) -> None:
@@ -263,8 +315,14 @@ def run(
     if not str(out_dir).strip():
         raise OutputError("--out: the output folder must be named, got an empty string")
     out = Path(out_dir)
-    check_chain(job.model)
+    check_chain(job.model, density=getattr(getattr(job.settings, "settings", job.settings), "lattice", None))
     created = prepare_output(out)
+    try:
+        for name in ("summary.json", ROM_FILE):
+            check_output_file(out / name, "--out")
+    except OutputError:
+        remove_empty(created)
+        raise
     progress = Progress(_stage_count(job), quiet)
     try:
         t0 = time.perf_counter()

@@ -9,6 +9,7 @@ when its transform, scene and scalars messages all arrived. Chunk CRCs are check
 from __future__ import annotations
 
 import json
+import struct
 from collections import defaultdict
 from pathlib import Path
 
@@ -80,7 +81,7 @@ def read_mcap(path: str | Path) -> Recording:
         complete = False
     except OSError as exc:
         raise RecordingReadError(f"{src}: cannot be read ({exc.strerror or exc})") from None
-    except (McapError, ValueError, KeyError) as exc:
+    except (McapError, ValueError, KeyError, struct.error) as exc:
         raise RecordingReadError(f"{src}: not a readable MCAP recording ({' '.join(str(exc).split()) or type(exc).__name__})") from None
     if not metadata and not messages:
         cut = "" if complete else "; the file ends early"

@@ -23,6 +23,7 @@ from pathlib import Path
 from simulator.failures import OutputError
 
 from .readers import read_recording
+from .recording import RecordingReadError
 from .recorder import time_ns
 from .rerun_sink import RerunSink
 
@@ -66,11 +67,22 @@ def viewer_command(rrd: str | Path, web: bool = False, port: int = GRPC_PORT, we
     return cmd
 
 
+RRD_MAGIC = b"RRF"  # the first bytes of rerun's .rrd files (then the encoding version, "2" now)
+
+
 def _rrd_of(path: Path, tmp: Path) -> Path:
     if not path.is_file():
         raise OutputError(f"{path}: no such recording file")
     suffix = path.suffix.lower()
     if suffix == ".rrd":
+        try:
+            with open(path, "rb") as f:
+                head = f.read(len(RRD_MAGIC))
+        except OSError as exc:
+            raise RecordingReadError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+        if head != RRD_MAGIC:
+            raise RecordingReadError(f"{path}: not an RRD recording (it does not start with the "
+                                     f"{RRD_MAGIC.decode()} header of rerun's files)")
         return path
     if suffix != ".mcap":
         raise OutputError(f"{path}: a recording is an .rrd or an .mcap file")

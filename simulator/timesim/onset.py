@@ -139,11 +139,15 @@ def fmu_response(fmu_path: Path, case: Case, speed: float, pitch_rate: float, du
         if status >= fmi2Error:
             errors.append(message.decode("utf-8", "replace") if message else "")
 
-    res = simulate_fmu(str(fmu_path), stop_time=duration, output_interval=settings.dt,
-                       start_values={"airspeed": float(speed), "trim_altitude": float(altitude),
-                                     "nonlinear": case.nonlinear, "rigid_body": True,
-                                     "initial_pitch_rate": float(pitch_rate)},
-                       output=[settings.output], debug_logging=True, logger=logger)
+    # a response that grows until the state overflows is the divergence the FMU reports (it
+    # stops stepping once its state is no longer finite): numpy's overflow warnings on the way
+    # say nothing more
+    with np.errstate(over="ignore", invalid="ignore"):
+        res = simulate_fmu(str(fmu_path), stop_time=duration, output_interval=settings.dt,
+                           start_values={"airspeed": float(speed), "trim_altitude": float(altitude),
+                                         "nonlinear": case.nonlinear, "rigid_body": True,
+                                         "initial_pitch_rate": float(pitch_rate)},
+                           output=[settings.output], debug_logging=True, logger=logger)
     t = np.asarray(res["time"], dtype=float)
     y = np.asarray(res[settings.output], dtype=float)
     if errors or t[-1] < duration - 0.5 * settings.dt:

@@ -60,6 +60,8 @@ def explicit_left(right_wing: str = RIGHT_WING) -> str:
 
 
 ZERO_LIFT = "zero_lift_alpha_deg = -1.0\ncm0 = 0.01\n\n# Elevon"
+ELEVON = "[[components.right_wing.control_surfaces]]\nname = \"right_elevon\"\nhinge_chord_fraction = 0.75\nspan_start_m = 1.2\nspan_end_m = 2.1\n"
+GOLAND = resources.files("simulator.model").joinpath("data/goland_wing.toml").read_text()
 
 # id -> (files {name: text or bytes}, argv after "flexwing" ({d} = the test folder), exit, fragment)
 BAD_INPUTS = {
@@ -103,6 +105,15 @@ BAD_INPUTS = {
                                  .removeprefix("[components.right_wing]"))},
         ["run", "{d}/m.toml", "--out", "{d}/out"], 2,
         "components.left_wing.EI_flap_N_m2[0]: "),
+    "no control surface": (
+        {"m.toml": BUILTIN.replace(ELEVON, "")}, ["stability", "{d}/m.toml", "--speeds", "25", "35", "3"], 2,
+        "components: the aircraft has no control surface; its trim needs at least one"),
+    "control surface narrower than a lattice box": (
+        {"m.toml": BUILTIN.replace(ELEVON, ELEVON.replace("span_end_m = 2.1", "span_end_m = 1.2000001"))},
+        ["run", "{d}/m.toml", "--out", "{d}/out"], 2,
+        "control surface 'right_elevon' covers no box of the lattice (boxes about 0.1 m wide spanwise"),
+    "ill-conditioned stiffness through modes": (
+        {"m.toml": scaled("EI_flap_N_m2", 1e-9)}, ["modes", "{d}/m.toml"], 2, "do not show six rigid-body modes"),
     "reference area of another aircraft": (
         {"m.toml": edit(r"^area_m2 = 1.345", "area_m2 = 2.0")}, ["model", "check", "{d}/m.toml"], 2,
         "reference.area_m2: 2 does not match the lifting area of the planform, 1.345 m^2"),
@@ -139,6 +150,24 @@ BAD_INPUTS = {
                                                 "does not exist"),
     "stability: --json naming a folder": ({"sub/x": "x"}, ["stability", "--json", "{d}/sub"], 2,
                                           "is a folder, not a file"),
+    "stability: --speeds N infinite": ({}, ["stability", "--speeds", "30", "60", "inf"], 2,
+                                       "--speeds: N must be an integer in [3, 2000], got inf"),
+    "stability: --speeds N nan": ({}, ["stability", "--speeds", "30", "60", "nan"], 2,
+                                  "--speeds: N must be an integer in [3, 2000], got nan"),
+    "stability: --workers 1000": ({}, ["stability", "--workers", "1000"], 2,
+                                  "--workers: 1000 is outside the allowed range [1, 256]"),
+    "stability: --scheduler without a port": ({}, ["stability", "--scheduler", "bogus"], 2,
+                                              "--scheduler: 'bogus' is not a scheduler address [tcp://]HOST:PORT"),
+    "stability: a cantilever": ({"g.toml": GOLAND}, ["stability", "{d}/g.toml", "--speeds", "50", "250", "5"], 2,
+                                "is a cantilever wing; a speed sweep needs a free aircraft"),
+    "fmu build: a cantilever": ({"g.toml": GOLAND}, ["fmu", "build", "{d}/g.toml", "--out", "{d}/out"], 2,
+                                "is a cantilever wing; the FMU's flight model needs a free aircraft"),
+    "fmu build: a model without control surface": (
+        {"m.toml": BUILTIN.replace(ELEVON, "")}, ["fmu", "build", "{d}/m.toml", "--out", "{d}/out/deep"], 2,
+        "has no control surface"),
+    "run: summary.json is a folder": ({"out/summary.json/x": "x"}, ["run", "--out", "{d}/out"], 2,
+                                      "--out: {d}/out/summary.json is a folder, not a file"),
+    "stability: --json empty": ({}, ["stability", "--json", ""], 2, "--json: the file must be named"),
     "fmu build: --out naming a file": ({"taken": "x"}, ["fmu", "build", "--out", "{d}/taken"], 2,
                                        "is an existing file, not a folder"),
     # recordings
@@ -147,6 +176,10 @@ BAD_INPUTS = {
                                 "a recording is an .rrd or an .mcap file"),
     "replay: garbage .mcap": ({"x.mcap": b"garbage\n"}, ["replay", "{d}/x.mcap"], 2,
                               "not a readable MCAP recording"),
+    "replay: .mcap shorter than its magic": ({"x.mcap": b"abcdef"}, ["replay", "{d}/x.mcap"], 2,
+                                             "not a readable MCAP recording"),
+    "replay: garbage .rrd": ({"x.rrd": bytes(range(100))}, ["replay", "{d}/x.rrd", "--web"], 2,
+                             "not an RRD recording"),
 }
 
 # edge cases that are not errors
@@ -183,7 +216,7 @@ def test_bad_input_gives_one_line_and_its_exit_status(tmp_path, capsys, files, a
     assert main(argv) == status
     captured = capsys.readouterr()
     line = _one_line_error(captured.err)
-    assert fragment in line, line
+    assert fragment.replace("{d}", str(tmp_path)) in line, line
     assert captured.out == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written, no empty out/
 
@@ -222,6 +255,19 @@ def test_unwritable_output_folder_is_refused_before_any_computation(tmp_path, ca
     line = _one_line_error(capsys.readouterr().err)
     assert f"{out}: the output folder (--out) cannot be written" in line
     assert not out.exists()
+
+
+def test_unwritable_json_folder_is_refused_before_any_computation(tmp_path, capsys, monkeypatch):
+    import simulator.stability.study
+
+    def no_study(*args, **kwargs):
+        raise AssertionError("the stability study must not start")
+
+    monkeypatch.setattr(simulator.stability.study, "run_study", no_study)
+    folder = _unwritable_folder(tmp_path)
+    assert main(["stability", "--json", str(folder / "s.json")]) == 2
+    line = _one_line_error(capsys.readouterr().err)
+    assert f"--json: the folder {folder} cannot be written" in line
 
 
 STAGE_FAILURES = {
