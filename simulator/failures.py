@@ -22,6 +22,10 @@ class StageError(RuntimeError):
         self.reason = reason
 
 
+class UsageError(ValueError):
+    """A command-line option out of its range; the message names the option and the range."""
+
+
 class OutputError(ValueError):
     """The output folder cannot be created or written; the message names it and why."""
 
