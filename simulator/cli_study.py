@@ -111,7 +111,7 @@ def _plots_folder(args: argparse.Namespace):
     if not args.plots.strip():
         raise UsageError("--plots: the plot folder must be named, got an empty string")
     plots = Path(args.plots)
-    return plots, prepare_output(plots)
+    return plots, prepare_output(plots, "--plots")
 
 
 def _report(result: dict, lines: list[str], target, plots, written) -> int:

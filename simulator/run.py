@@ -182,11 +182,12 @@ def right_wing_rom(
     return ident.rom, info
 
 
-def prepare_output(out: Path) -> list[Path]:
+def prepare_output(out: Path, option: str = "--out") -> list[Path]:
     """Create the output folder (and its missing parents) and check that it takes files, before
-    any computation; OutputError otherwise. Returns the folders created, deepest first."""
+    any computation; OutputError naming the ``option`` otherwise. Returns the folders created,
+    deepest first."""
     if out.exists() and not out.is_dir():
-        raise OutputError(f"{out}: the output folder (--out) is an existing file, not a folder")
+        raise OutputError(f"{out}: the output folder ({option}) is an existing file, not a folder")
     created = []
     p = out
     while not p.exists() and p != p.parent:
@@ -198,7 +199,7 @@ def prepare_output(out: Path) -> list[Path]:
             pass
     except OSError as exc:
         remove_empty(created)
-        raise OutputError(f"{out}: the output folder (--out) cannot be written: {exc.strerror or exc}") from None
+        raise OutputError(f"{out}: the output folder ({option}) cannot be written: {exc.strerror or exc}") from None
     return created
 
 

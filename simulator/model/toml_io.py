@@ -259,8 +259,15 @@ def _component(r: _Reader, name: str, raw: Any) -> Component:
         end = r.number(cs["span_end_m"], f"{f}.span_end_m", s[0], s[-1])
         if end <= start:
             raise r.fail(f"{f}.span_end_m", f"must exceed span_start_m = {start:g}")
+        cs_name = r.string(cs["name"], f"{f}.name")
+        for j, other in enumerate(flaps):
+            if other.name == cs_name:
+                raise r.fail(f"{f}.name", f"{cs_name!r} is already the name of control_surfaces[{j}]")
+            if start < other.span_end and other.span_start < end:
+                raise r.fail(f"{f}.span_start_m", f"[{start:g}, {end:g}] m overlaps control_surfaces[{j}] "
+                                                  f"[{other.span_start:g}, {other.span_end:g}] m")
         flaps.append(ControlSurface(
-            name=r.string(cs["name"], f"{f}.name"),
+            name=cs_name,
             hinge_chord_fraction=r.number(cs["hinge_chord_fraction"], f"{f}.hinge_chord_fraction", 0, 1, False, False),
             span_start=start,
             span_end=end,
@@ -274,8 +281,12 @@ def _component(r: _Reader, name: str, raw: Any) -> Component:
         station = r.number(pm["station_m"], f"{f}.station_m", s[0], s[-1])
         if np.min(np.abs(s - station)) > 1e-9:
             raise r.fail(f"{f}.station_m", f"{station:g} is not one of stations_m {s.tolist()}")
+        pm_name = r.string(pm["name"], f"{f}.name")
+        for j, other in enumerate(masses):
+            if other.name == pm_name:
+                raise r.fail(f"{f}.name", f"{pm_name!r} is already the name of point_masses[{j}]")
         masses.append(PointMass(
-            name=r.string(pm["name"], f"{f}.name"),
+            name=pm_name,
             station=station,
             mass=r.number(pm["mass_kg"], f"{f}.mass_kg", 0.0, 1e6, False),
             offset=r.vector(pm.get("offset_m", [0.0, 0.0, 0.0]), f"{f}.offset_m", 3, -1e3, 1e3),
@@ -407,6 +418,13 @@ def parse_model(text: str, source: str = "<memory>") -> AircraftModel:
             f"got {sorted(present)}; need either right_wing alone (a cantilever wing clamped at "
             "its root) or all of centre_body, right_wing, left_wing",
         )
+    seen: dict[str, str] = {}
+    for name in (role.value for role in Role if role.value in comps):
+        for i, cs in enumerate(comps[name].control_surfaces):
+            if cs.name in seen:
+                raise r.fail(f"components.{name}.control_surfaces[{i}].name",
+                             f"{cs.name!r} is already the name of a control surface of components.{seen[cs.name]}")
+            seen[cs.name] = name
     order = [role.value for role in Role if role.value in comps]
     model = AircraftModel(
         name=r.string(raw["name"], "name"),

@@ -112,6 +112,19 @@ BAD_INPUTS = {
         {"m.toml": BUILTIN.replace(ELEVON, ELEVON.replace("span_end_m = 2.1", "span_end_m = 1.2000001"))},
         ["run", "{d}/m.toml", "--out", "{d}/out"], 2,
         "control surface 'right_elevon' covers no box of the lattice (boxes about 0.1 m wide spanwise"),
+    "two control surfaces of one name": (
+        {"m.toml": BUILTIN.replace(ELEVON, ELEVON.replace("span_end_m = 2.1", "span_end_m = 1.6") + "\n"
+                                   + ELEVON.replace("span_start_m = 1.2", "span_start_m = 1.7"))},
+        ["model", "check", "{d}/m.toml"], 2,
+        "components.right_wing.control_surfaces[1].name: 'right_elevon' is already the name of control_surfaces[0]"),
+    "two point masses of one name": (
+        {"m.toml": BUILTIN.replace('name = "battery"', 'name = "payload"')}, ["model", "check", "{d}/m.toml"], 2,
+        "components.centre_body.point_masses[1].name: 'payload' is already the name of point_masses[0]"),
+    "overlapping control surfaces": (
+        {"m.toml": BUILTIN.replace(ELEVON, ELEVON + "\n" + ELEVON.replace('"right_elevon"', '"right_flap"')
+                                   .replace("span_start_m = 1.2", "span_start_m = 1.5"))},
+        ["model", "check", "{d}/m.toml"], 2,
+        "components.right_wing.control_surfaces[1].span_start_m: [1.5, 2.1] m overlaps control_surfaces[0]"),
     "ill-conditioned stiffness through modes": (
         {"m.toml": scaled("EI_flap_N_m2", 1e-9)}, ["modes", "{d}/m.toml"], 2, "do not show six rigid-body modes"),
     "reference area of another aircraft": (
@@ -167,6 +180,8 @@ BAD_INPUTS = {
         "has no control surface"),
     "run: summary.json is a folder": ({"out/summary.json/x": "x"}, ["run", "--out", "{d}/out"], 2,
                                       "--out: {d}/out/summary.json is a folder, not a file"),
+    "stability: --plots naming a file": ({"taken": "x"}, ["stability", "--plots", "{d}/taken"], 2,
+                                         "the output folder (--plots) is an existing file, not a folder"),
     "stability: --json empty": ({}, ["stability", "--json", ""], 2, "--json: the file must be named"),
     "fmu build: --out naming a file": ({"taken": "x"}, ["fmu", "build", "--out", "{d}/taken"], 2,
                                        "is an existing file, not a folder"),
