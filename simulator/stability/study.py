@@ -26,7 +26,8 @@ import numpy as np
 from simulator.aero.aircraft_planforms import LatticeDensity
 from simulator.aero.planform import build_lattice
 from simulator.flight.condition import FlightCondition
-from simulator.flight.trim import TrimModel, TrimSettings, TrimState, TrimVariant, tip_deflection, trim, trim_model
+from simulator.flight.trim import (NoTrimError, TrimModel, TrimSettings, TrimState, TrimVariant, tip_deflection,
+                                   trim, trim_model)
 from simulator.model.aircraft import AircraftModel, Role
 from simulator.rom.basis import build_basis, node_frames
 from simulator.rom.identify import IdentificationSettings, RotationRecovery, SpanwiseSource, tip_attachment_loads
@@ -143,11 +144,18 @@ def study_trim_model(model: AircraftModel, rom: NonlinearROM, settings: StudySet
 
 
 def trim_sweep(tm: TrimModel, variant: TrimVariant, speeds, altitude: float) -> list[TrimState]:
-    """Trims at ascending ``speeds``, each seeded from the previous one."""
+    """Trims at ascending ``speeds``, each seeded from the previous one; a speed without a
+    level-flight trim raises NoTrimError saying which of the sweep's speeds did trim."""
     out: list[TrimState] = []
     for v in speeds:
-        out.append(trim(tm, FlightCondition(float(v), altitude=altitude), variant,
-                        initial=out[-1] if out else None))
+        try:
+            out.append(trim(tm, FlightCondition(float(v), altitude=altitude), variant,
+                            initial=out[-1] if out else None))
+        except NoTrimError as exc:
+            done = (f"it trims from {speeds[0]:g} to {out[-1].speed:g} m/s" if out
+                    else "at the sweep's first speed")
+            raise NoTrimError(f"{exc} ({done}; the sweep is {speeds[0]:g}-{speeds[-1]:g} m/s: "
+                              "keep its speeds, --speeds MIN MAX N or the scenario's, within the trimmed ones)") from None
     return out
 
 
