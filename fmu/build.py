@@ -10,7 +10,9 @@ import json
 import shutil
 import sys
 import tempfile
+import warnings
 import zipfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,6 +25,7 @@ from simulator.timesim.assemble import TimeModelSettings, time_model_tables
 from simulator.timesim.model import time_model
 from simulator.timesim.tables_io import save_tables
 
+from .error_front import install_front
 from .model_description import complete_model_description, rewrite_fmu_entry
 
 __all__ = ["FmuSettings", "build_fmu", "EXTERNAL_DEPENDENCIES"]
@@ -38,8 +41,10 @@ _VARIABLE_UNITS = {"airspeed": "m/s", "trim_altitude": "m", "initial_pitch_rate"
 EXTERNAL_DEPENDENCIES = """\
 FlexWing.fmu -- external dependencies
 
-The FMU runs Python code through pythonfmu's binary (binaries/linux64/FlexWing.so,
-binaries/win64/FlexWing.dll).  It needs, on the machine that loads it:
+The FMU runs Python code through pythonfmu's binary (binaries/linux64/FlexWing_pythonfmu.so
+behind the small C library binaries/linux64/FlexWing.so, which gives fmi2Error for a call during
+which the model logged an error; binaries/win64/FlexWing.dll).  It needs, on the machine that
+loads it:
 
 * a CPython 3 interpreter (3.11 or later) whose shared library the binary can load, the one
   of the importing process when that process is itself Python (fmpy, libcosimpy);
@@ -158,7 +163,13 @@ def build_fmu(settings: FmuSettings, out_dir: str | Path, trim_model=None) -> Pa
                                  canGetAndSetFMUstate=True)
             with zipfile.ZipFile(part) as z:
                 xml = z.read("modelDescription.xml")
-            rewrite_fmu_entry(part, "modelDescription.xml", complete_model_description(xml, units))
+            rewrite_fmu_entry(part, {"modelDescription.xml": complete_model_description(xml, units)})
+            identifier = ET.fromstring(xml).find("CoSimulation").get("modelIdentifier")
+            reason = install_front(part, identifier)
+            if reason is not None:
+                warnings.warn(f"fmu build: {reason}; FlexWing.fmu keeps pythonfmu's binary alone, so a bad "
+                              "parameter is logged with status fmi2Error but its call returns fmi2OK "
+                              "(fmu/README.md)", stacklevel=2)
             part.replace(fmu_path)
         finally:
             part.unlink(missing_ok=True)

@@ -10,14 +10,16 @@ values plus the perturbation.
 
 Failures.  No Python exception leaves an FMI call: pythonfmu 0.7's binary turns one into
 fmi2Fatal and releases the instance's Python objects then, so that fmi2FreeInstance releases
-them a second time (the host crashes after a few such instances); it ignores what
-exit_initialization_mode returns, so a Python slave cannot make fmi2ExitInitializationMode
-return fmi2Error.  The parameters are checked when the initialisation ends; a bad one (or a
-model that cannot be built) is logged with status fmi2Error, naming the parameter and its
-allowed range, and the instance is marked failed: every fmi2DoStep then logs the message again
-and returns fmi2Discard (fmi2GetBooleanStatus(fmi2Terminated) true), the outputs are NaN, and
-the host can terminate and free the instance; other instances are unaffected.  A step that
-fails fails so too.
+them a second time (the host crashes after a few such instances).  The slave logs its errors
+with status fmi2Error instead; on Linux the FMU's library (``fmu/error_front.c``, in front of
+pythonfmu's binary) then returns fmi2Error from that call, where pythonfmu's binary alone
+returns fmi2OK.  The parameters are checked when the initialisation ends: a bad one (or a
+model that cannot be built) is logged, naming the parameter and its allowed range,
+fmi2ExitInitializationMode returns fmi2Error (pythonfmu's binary alone: fmi2OK), and the
+instance is marked failed: every fmi2DoStep then logs the message again and returns fmi2Discard
+(fmi2GetBooleanStatus(fmi2Terminated) true), the outputs are NaN, and the host can free the
+instance; other instances are unaffected.  A step that fails (a state no longer finite, say)
+fails so too: the host keeps the run up to that step.
 
 Memory.  The binary runs this file's code again at every instantiation and puts the resources
 path on ``sys.path`` each time: the FMU's script (``flexwing_fmu_entry.py``) only imports this

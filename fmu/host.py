@@ -20,24 +20,30 @@ def recording_callbacks(record):
 
 class Instance:
     """One instance: parameters set in initialisation mode, outputs read after each step;
-    ``logger(status, message)`` receives the FMU's log messages (None: fmpy prints them)."""
+    ``logger(status, message)`` receives the FMU's log messages (None: fmpy prints them).  An
+    initialisation the FMU refuses (fmi2Error: a bad parameter) frees the instance and raises
+    fmpy's FMICallException."""
 
-    def __init__(self, description, unzipped, name="flexwing", parameters=None, logger=None):
+    def __init__(self, description, unzipped, name="flexwing", parameters=None, logger=None, logging_on=True):
         self.vr = {v.name: v.valueReference for v in description.modelVariables}
         self.outputs = [v.name for v in description.modelVariables if v.causality == "output"]
         self._output_vr = [self.vr[n] for n in self.outputs]
         self.fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
                              modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
         self.callbacks = None if logger is None else recording_callbacks(logger)   # kept alive with the instance
-        self.fmu.instantiate(loggingOn=True, callbacks=self.callbacks)
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        for key, value in (parameters or {}).items():
-            if isinstance(value, bool):
-                self.fmu.setBoolean([self.vr[key]], [value])
-            else:
-                self.fmu.setReal([self.vr[key]], [float(value)])
-        self.fmu.exitInitializationMode()
+        self.fmu.instantiate(loggingOn=logging_on, callbacks=self.callbacks)
+        try:
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+            for key, value in (parameters or {}).items():
+                if isinstance(value, bool):
+                    self.fmu.setBoolean([self.vr[key]], [value])
+                else:
+                    self.fmu.setReal([self.vr[key]], [float(value)])
+            self.fmu.exitInitializationMode()
+        except Exception:
+            self.fmu.freeInstance()
+            raise
         self.time = 0.0
 
     def read(self):

@@ -60,16 +60,18 @@ def complete_model_description(xml: bytes, units: dict[str, str]) -> bytes:
     return parseString(ET.tostring(root, encoding="UTF-8")).toprettyxml(encoding="UTF-8", indent="  ")
 
 
-def rewrite_fmu_entry(fmu: Path, name: str, data: bytes) -> None:
-    """Replace (or add) the entry ``name`` of the zip archive ``fmu``, written to a partial file
-    renamed over it."""
+def rewrite_fmu_entry(fmu: Path, entries: dict[str, bytes | None]) -> None:
+    """Replace, add (bytes) or remove (None) the named entries of the zip archive ``fmu``,
+    written to a partial file renamed over it."""
     tmp = fmu.with_suffix(".fmu.part")
     try:
         with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
             for item in src.infolist():
-                if item.filename != name:
+                if item.filename not in entries:
                     dst.writestr(item, src.read(item.filename))
-            dst.writestr(name, data)
+            for name, data in entries.items():
+                if data is not None:
+                    dst.writestr(name, data)
         tmp.replace(fmu)
     except BaseException:
         tmp.unlink(missing_ok=True)

@@ -131,6 +131,7 @@ def fmu_response(fmu_path: Path, case: Case, speed: float, pitch_rate: float, du
     :class:`FmuRunError` (with the response up to the stop) when the FMU stops early (fmpy
     ends a run quietly where the slave refuses a step)."""
     from fmpy import simulate_fmu
+    from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import fmi2Error
 
     errors: list[str] = []
@@ -143,11 +144,16 @@ def fmu_response(fmu_path: Path, case: Case, speed: float, pitch_rate: float, du
     # stops stepping once its state is no longer finite): numpy's overflow warnings on the way
     # say nothing more
     with np.errstate(over="ignore", invalid="ignore"):
-        res = simulate_fmu(str(fmu_path), stop_time=duration, output_interval=settings.dt,
-                           start_values={"airspeed": float(speed), "trim_altitude": float(altitude),
-                                         "nonlinear": case.nonlinear, "rigid_body": True,
-                                         "initial_pitch_rate": float(pitch_rate)},
-                           output=[settings.output], debug_logging=True, logger=logger)
+        try:
+            res = simulate_fmu(str(fmu_path), stop_time=duration, output_interval=settings.dt,
+                               start_values={"airspeed": float(speed), "trim_altitude": float(altitude),
+                                             "nonlinear": case.nonlinear, "rigid_body": True,
+                                             "initial_pitch_rate": float(pitch_rate)},
+                               output=[settings.output], debug_logging=True, logger=logger)
+        except FMICallException as exc:      # fmi2Error: a parameter refused
+            raise FmuRunError(f"the FMU refused the run ({case.value}, {speed:.4f} m/s): "
+                              + ("; ".join(dict.fromkeys(errors)) or str(exc)),
+                              Response(np.empty(0), np.empty(0))) from None
     t = np.asarray(res["time"], dtype=float)
     y = np.asarray(res[settings.output], dtype=float)
     if errors or t[-1] < duration - 0.5 * settings.dt:

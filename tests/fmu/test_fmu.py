@@ -151,27 +151,105 @@ def test_two_instances_run_independently(fmu_description, fmu_unzipped):
                                                 ("trim_altitude", 3000.0, "trim_altitude = 3000.0 m outside the tabulated altitudes"),
                                                 ("airspeed", float("nan"), "airspeed = nan"),
                                                 ("nonlinear", True, "nonlinear_integrated not built")])
-def test_a_bad_parameter_is_an_error_logged_by_name_and_the_instance_can_be_freed(fmu_description, fmu_unzipped,
-                                                                                 name, value, says):
-    """pythonfmu 0.7 cannot return fmi2Error from a Python slave (fmu/flexwing_fmu_slave.py):
-    the initialisation logs the message with status fmi2Error, every step is refused with
-    fmi2Discard and the terminated flag, the outputs are NaN; the instance is freed and the
-    host goes on."""
+@pytest.mark.parametrize("logging_on", [True, False])
+def test_a_bad_parameter_is_fmi2error_logged_by_name_and_the_instance_can_be_freed(fmu_description, fmu_unzipped,
+                                                                                  name, value, says, logging_on):
+    """FMI 2.0 (fmi2ExitInitializationMode): a bad parameter gives fmi2Error, with one message
+    of status fmi2Error naming it, whether or not debug logging is on (errors always reach the
+    logger); the instance is freed and the host goes on (fmu/error_front.c)."""
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import fmi2Discard, fmi2Error, fmi2Terminated
+    from fmpy.fmi2 import fmi2Error
 
     log = []
-    bad = Instance(fmu_description, fmu_unzipped, "bad", {**PARAMS, name: value}, logger=lambda *m: log.append(m))
-    assert [s for s, m in log if says in m] == [fmi2Error], log
     with pytest.raises(FMICallException) as err:
-        bad.step(0.01)
-    assert err.value.status == fmi2Discard and bad.fmu.getBooleanStatus(fmi2Terminated)
-    assert log[-1][0] == fmi2Error and says in log[-1][1]
-    assert np.all(np.isnan(bad.read()))
-    bad.free()
+        Instance(fmu_description, fmu_unzipped, "bad", {**PARAMS, name: value}, logger=lambda *m: log.append(m),
+                 logging_on=logging_on)
+    assert err.value.status == fmi2Error
+    assert [s for s, m in log if says in m] == [fmi2Error], log
     good = Instance(fmu_description, fmu_unzipped, "good", PARAMS)   # the host goes on
     assert np.all(np.isfinite(good.step(0.01)))
     good.free()
+
+
+def test_simulate_fmu_stops_at_a_bad_parameter_with_fmi2error(flexwing_fmu):
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import fmi2Error
+
+    log = []
+    with pytest.raises(FMICallException) as err:
+        simulate_fmu(str(flexwing_fmu), stop_time=0.1, start_values={**PARAMS, "airspeed": 5.0},
+                     logger=lambda env, inst, status, cat, msg: log.append((status, msg.decode())))
+    assert err.value.status == fmi2Error and "ExitInitializationMode" in str(err.value)
+    assert [s for s, m in log if "airspeed = 5.0 m/s outside" in m] == [fmi2Error], log
+
+
+def test_with_flexwing_fmu_errors_log_the_error_is_only_logged_and_the_step_refused(flexwing_fmu, fmu_description,
+                                                                                    fmu_unzipped, monkeypatch):
+    """For hosts that cannot take fmi2Error (libcosimpy 0.0.6 ends its process, std::terminate
+    in its worker thread, when fmi2ExitInitializationMode returns it): FLEXWING_FMU_ERRORS=log
+    keeps pythonfmu's statuses.  fmpy: the initialisation returns fmi2OK with the error logged,
+    the first step fmi2Discard with the terminated flag, the outputs NaN; libcosim: the step
+    fails (False) and the process goes on."""
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import fmi2Discard, fmi2Error, fmi2Terminated
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    monkeypatch.setenv("FLEXWING_FMU_ERRORS", "log")
+    log = []
+    bad = Instance(fmu_description, fmu_unzipped, "bad", {**PARAMS, "airspeed": 50.0},
+                   logger=lambda *m: log.append(m))
+    assert [s for s, m in log if "airspeed = 50.0 m/s outside" in m] == [fmi2Error], log
+    with pytest.raises(FMICallException) as err:
+        bad.step(0.01)
+    assert err.value.status == fmi2Discard and bad.fmu.getBooleanStatus(fmi2Terminated)
+    assert np.all(np.isnan(bad.read()))
+    bad.free()
+
+    ex = CosimExecution.from_step_size(step_size=int(1e7))
+    slave = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(flexwing_fmu), instance_name="bad"))
+    vr = {v.name.decode(): v.reference for v in ex.slave_variables(slave_index=slave)}
+    assert ex.real_initial_value(slave_index=slave, variable_reference=vr["airspeed"], value=50.0)
+    assert ex.step() is False
+
+
+def test_without_a_c_compiler_the_fmu_keeps_pythonfmus_binary(flexwing_fmu, tmp_path, monkeypatch):
+    """The build's fallback: the reason is returned and the archive is left as it was."""
+    import shutil
+
+    from fmu.error_front import install_front
+
+    fmu = tmp_path / "copy.fmu"
+    shutil.copy(flexwing_fmu, fmu)
+    before = fmu.read_bytes()
+    monkeypatch.setenv("CC", shutil.which("false"))
+    reason = install_front(fmu, "FlexWing")
+    assert reason is not None and "failed on error_front.c" in reason
+    assert fmu.read_bytes() == before
+
+
+_FMI2_CS_FUNCTIONS = (
+    "GetTypesPlatform GetVersion SetDebugLogging Instantiate FreeInstance SetupExperiment "
+    "EnterInitializationMode ExitInitializationMode Terminate Reset GetReal GetInteger GetBoolean GetString "
+    "SetReal SetInteger SetBoolean SetString GetFMUstate SetFMUstate FreeFMUstate SerializedFMUstateSize "
+    "SerializeFMUstate DeSerializeFMUstate GetDirectionalDerivative SetRealInputDerivatives "
+    "GetRealOutputDerivatives DoStep CancelStep GetStatus GetRealStatus GetIntegerStatus GetBooleanStatus "
+    "GetStringStatus").split()
+
+
+def test_the_linux_library_is_the_error_front_before_pythonfmus_binary(fmu_unzipped):
+    """The FMI 2.0 standard's 34 co-simulation functions (section 2.1 and 4.2) are exported by
+    the front; pythonfmu's binary lies beside it."""
+    import ctypes
+    from pathlib import Path
+
+    folder = Path(fmu_unzipped) / "binaries" / "linux64"
+    assert (folder / "FlexWing_pythonfmu.so").is_file()
+    lib = ctypes.CDLL(str(folder / "FlexWing.so"))
+    assert len(_FMI2_CS_FUNCTIONS) == 34
+    assert [n for n in _FMI2_CS_FUNCTIONS if not hasattr(lib, "fmi2" + n)] == []
+    lib.fmi2GetVersion.restype = ctypes.c_char_p
+    assert lib.fmi2GetVersion() == b"2.0"
 
 
 _FAILED_CYCLES = """
@@ -180,12 +258,12 @@ from fmpy.fmi1 import FMICallException
 from fmu.host import Instance
 md = read_model_description(UNZIPPED)
 for k in range(30):
-    inst = Instance(md, UNZIPPED, f"bad{k}", {"airspeed": 50.0}, logger=lambda *m: None)
     try:
-        inst.step(0.01)
+        Instance(md, UNZIPPED, f"bad{k}", {"airspeed": 50.0}, logger=lambda *m: None)
     except FMICallException as exc:
-        assert exc.status == 2
-    inst.free()
+        assert exc.status == 3
+    else:
+        raise AssertionError("no fmi2Error")
 print("ok")
 """
 

@@ -1,0 +1,281 @@
+/*
+ * FlexWing.fmu's FMI 2.0 co-simulation library on Linux: a thin front of pythonfmu's binary
+ * (loaded from the same folder under the name INNER_LIBRARY) that gives the status the Python
+ * slave means.
+ *
+ * pythonfmu 0.7 returns fmi2OK from a call whatever the slave logs, and turns every Python
+ * exception into fmi2Fatal (after which freeing the instance releases its Python objects twice).
+ * The slave therefore never raises: it logs its errors with status fmi2Error.  This front
+ *   - instantiates the inner instance with logging always on and its own logger in between;
+ *   - returns fmi2Error from any call during which the slave logged a message of status
+ *     fmi2Error or worse, where the inner call returned fmi2OK or fmi2Warning (a refused step,
+ *     fmi2Discard with the terminated flag, stays as it is: the host may read the run so far);
+ *   - passes the host the messages it asked for (fmi2SetDebugLogging: on or off, by category)
+ *     and, whatever the host asked, every message of status fmi2Error or fmi2Fatal.
+ * With the environment variable FLEXWING_FMU_ERRORS=log when an instance is made, that instance
+ * keeps pythonfmu's statuses (the error only logged: for hosts that cannot take fmi2Error).
+ * Everything else goes straight through.  The declarations are those of the FMI 2.0 standard
+ * (fmi2TypesPlatform.h, fmi2FunctionTypes.h), written out here for this file alone.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EXPORT __attribute__((visibility("default")))
+
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef void *fmi2FMUstate;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef char fmi2Char;
+typedef const fmi2Char *fmi2String;
+typedef char fmi2Byte;
+
+typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
+typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
+typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
+
+typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+typedef void *(*fmi2CallbackAllocateMemory)(size_t, size_t);
+typedef void (*fmi2CallbackFreeMemory)(void *);
+typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
+
+typedef struct {
+    fmi2CallbackLogger logger;
+    fmi2CallbackAllocateMemory allocateMemory;
+    fmi2CallbackFreeMemory freeMemory;
+    fmi2StepFinished stepFinished;
+    fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+
+#ifndef INNER_LIBRARY
+#error "compile with -DINNER_LIBRARY='\"name.so\"' (the pythonfmu binary in the same folder)"
+#endif
+
+/* One instance: the inner one, the host's callbacks, the callbacks the inner one gets (pythonfmu
+ * keeps the pointer, so they live here), the host's logging choice, the worst status logged
+ * during the current call. */
+typedef struct {
+    fmi2Component inner;
+    fmi2CallbackFunctions host;
+    fmi2CallbackFunctions relay;
+    fmi2Boolean logging_on;
+    size_t n_categories;
+    char **categories;
+    fmi2Status worst;
+    int upgrade;
+} Front;
+
+static void *inner_library;
+
+static void *inner_symbol(const char *name)
+{
+    if (inner_library == NULL) {
+        Dl_info info;
+        if (dladdr((void *)&inner_symbol, &info) == 0 || info.dli_fname == NULL) return NULL;
+        const char *slash = strrchr(info.dli_fname, '/');
+        size_t folder = slash ? (size_t)(slash - info.dli_fname) + 1 : 0;
+        char *path = malloc(folder + sizeof(INNER_LIBRARY));
+        if (path == NULL) return NULL;
+        memcpy(path, info.dli_fname, folder);
+        memcpy(path + folder, INNER_LIBRARY, sizeof(INNER_LIBRARY));
+        inner_library = dlopen(path, RTLD_NOW | RTLD_LOCAL);   /* kept: it embeds Python */
+        free(path);
+        if (inner_library == NULL) return NULL;
+    }
+    return dlsym(inner_library, name);
+}
+
+/* The host unloading this library (fmpy does at fmi2FreeInstance) unloads pythonfmu's too, as
+ * it would without the front: its static objects must go while the host's interpreter lives. */
+__attribute__((destructor)) static void unload_inner(void)
+{
+    if (inner_library != NULL) dlclose(inner_library);
+    inner_library = NULL;
+}
+
+static int category_wanted(const Front *f, fmi2String category)
+{
+    if (f->n_categories == 0) return 1;
+    for (size_t i = 0; i < f->n_categories; i++)
+        if (category != NULL && strcmp(f->categories[i], category) == 0) return 1;
+    return 0;
+}
+
+/* pythonfmu passes the message as it is (not a format); the host gets it with any '%' doubled. */
+static void relay_log(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
+                      fmi2String category, fmi2String message, ...)
+{
+    Front *f = (Front *)env;
+    if (status > f->worst) f->worst = status;
+    if (f->host.logger == NULL) return;
+    if (status < fmi2Error && !(f->logging_on && category_wanted(f, category))) return;
+    if (message == NULL || strchr(message, '%') == NULL) {
+        f->host.logger(f->host.componentEnvironment, instance, status, category, message);
+        return;
+    }
+    size_t n = strlen(message), k = 0;
+    char *text = malloc(2 * n + 1);
+    if (text == NULL) return;
+    for (size_t i = 0; i < n; i++) {
+        text[k++] = message[i];
+        if (message[i] == '%') text[k++] = '%';
+    }
+    text[k] = '\0';
+    f->host.logger(f->host.componentEnvironment, instance, status, category, text);
+    free(text);
+}
+
+static void forget_categories(Front *f)
+{
+    for (size_t i = 0; i < f->n_categories; i++) free(f->categories[i]);
+    free(f->categories);
+    f->categories = NULL;
+    f->n_categories = 0;
+}
+
+static fmi2Status settle(Front *f, fmi2Status status)
+{
+    return (f->upgrade && f->worst >= fmi2Error && status <= fmi2Warning) ? fmi2Error : status;
+}
+
+EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
+EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+
+typedef fmi2Component (*InstantiateFn)(fmi2String, fmi2Type, fmi2String, fmi2String,
+                                       const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
+
+EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                                     fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                                     fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    InstantiateFn instantiate = (InstantiateFn)inner_symbol("fmi2Instantiate");
+    if (instantiate == NULL) {
+        if (functions != NULL && functions->logger != NULL)
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Fatal, "error",
+                              "FlexWing: cannot load the pythonfmu library " INNER_LIBRARY
+                              " beside this one (dlopen failed)");
+        return NULL;
+    }
+    Front *f = calloc(1, sizeof(Front));
+    if (f == NULL) return NULL;
+    if (functions != NULL) f->host = *functions;
+    f->relay = f->host;
+    f->relay.logger = relay_log;
+    f->relay.componentEnvironment = f;
+    f->logging_on = loggingOn;
+    f->worst = fmi2OK;
+    const char *mode = getenv("FLEXWING_FMU_ERRORS");
+    f->upgrade = !(mode != NULL && strcmp(mode, "log") == 0);
+    f->inner = instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &f->relay, visible, 1);
+    if (f->inner == NULL) {
+        free(f);
+        return NULL;
+    }
+    return f;
+}
+
+typedef void (*FreeInstanceFn)(fmi2Component);
+
+EXPORT void fmi2FreeInstance(fmi2Component c)
+{
+    Front *f = (Front *)c;
+    if (f == NULL) return;
+    FreeInstanceFn free_instance = (FreeInstanceFn)inner_symbol("fmi2FreeInstance");
+    if (free_instance != NULL) free_instance(f->inner);
+    forget_categories(f);
+    free(f);
+}
+
+EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                                      const fmi2String categories[])
+{
+    Front *f = (Front *)c;
+    if (f == NULL) return fmi2Error;
+    forget_categories(f);
+    f->logging_on = loggingOn;
+    if (nCategories > 0 && categories != NULL) {
+        f->categories = calloc(nCategories, sizeof(char *));
+        if (f->categories == NULL) return fmi2Error;
+        for (size_t i = 0; i < nCategories; i++) {
+            f->categories[i] = strdup(categories[i] ? categories[i] : "");
+            if (f->categories[i] == NULL) {
+                f->n_categories = i;
+                return fmi2Error;
+            }
+        }
+        f->n_categories = nCategories;
+    }
+    return fmi2OK;
+}
+
+/* The remaining functions go through: FORWARD(name, (parameter list), (argument list)). */
+#define FORWARD(name, params, args)                                         \
+    typedef fmi2Status(*name##Fn) params;                                   \
+    EXPORT fmi2Status name params                                           \
+    {                                                                       \
+        Front *f = (Front *)c;                                              \
+        if (f == NULL) return fmi2Error;                                    \
+        static name##Fn inner_call;                                         \
+        if (inner_call == NULL) inner_call = (name##Fn)inner_symbol(#name); \
+        if (inner_call == NULL) return fmi2Error;                           \
+        fmi2Component c_inner = f->inner;                                   \
+        f->worst = fmi2OK;                                                  \
+        return settle(f, inner_call args);                                  \
+    }
+
+FORWARD(fmi2SetupExperiment, (fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                              fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime),
+        (c_inner, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime))
+FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (c_inner))
+FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (c_inner))
+FORWARD(fmi2Terminate, (fmi2Component c), (c_inner))
+FORWARD(fmi2Reset, (fmi2Component c), (c_inner))
+FORWARD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2SetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2SetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2SetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2SetString, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]),
+        (c_inner, vr, nvr, value))
+FORWARD(fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *state), (c_inner, state))
+FORWARD(fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate state), (c_inner, state))
+FORWARD(fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *state), (c_inner, state))
+FORWARD(fmi2SerializedFMUstateSize, (fmi2Component c, fmi2FMUstate state, size_t *size), (c_inner, state, size))
+FORWARD(fmi2SerializeFMUstate, (fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size),
+        (c_inner, state, bytes, size))
+FORWARD(fmi2DeSerializeFMUstate, (fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state),
+        (c_inner, bytes, size, state))
+FORWARD(fmi2GetDirectionalDerivative,
+        (fmi2Component c, const fmi2ValueReference vUnknown[], size_t nUnknown, const fmi2ValueReference vKnown[],
+         size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[]),
+        (c_inner, vUnknown, nUnknown, vKnown, nKnown, dvKnown, dvUnknown))
+FORWARD(fmi2SetRealInputDerivatives,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], const fmi2Real value[]),
+        (c_inner, vr, nvr, order, value))
+FORWARD(fmi2GetRealOutputDerivatives,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], fmi2Real value[]),
+        (c_inner, vr, nvr, order, value))
+FORWARD(fmi2DoStep, (fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                     fmi2Boolean noSetFMUStatePriorToCurrentCommunicationPoint),
+        (c_inner, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentCommunicationPoint))
+FORWARD(fmi2CancelStep, (fmi2Component c), (c_inner))
+FORWARD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Status *value), (c_inner, s, value))
+FORWARD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Real *value), (c_inner, s, value))
+FORWARD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Integer *value), (c_inner, s, value))
+FORWARD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value), (c_inner, s, value))
+FORWARD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind s, fmi2String *value), (c_inner, s, value))
