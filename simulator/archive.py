@@ -51,12 +51,12 @@ def atomic_write(path: str | Path, write: Callable[[IO[bytes]], None]) -> Path:
     replaced, the link kept); an existing file that is not a regular one (``/dev/stdout``, a
     named pipe, a device) is written in place, since a stream cannot be replaced."""
     path = Path(path)
-    if path.is_symlink():
-        path = Path(os.path.realpath(path))
-    if path.exists() and not path.is_file() and not path.is_dir():
-        with open(path, "wb") as f:
+    if path.exists() and not path.is_file() and not path.is_dir():  # before the link is resolved:
+        with open(path, "wb") as f:  # /dev/stdout on a pipe links to no path ("pipe:[...]")
             write(f)
         return path
+    if path.is_symlink():
+        path = Path(os.path.realpath(path))
     _remove_stale_partials(path)
     partial = _partial_path(path, os.getpid())
     try:

@@ -9,7 +9,10 @@ stderr, ``flexwing: error: ...``, and no traceback:
 * exit status 1: a failed computation, naming the stage and the reason (non-convergence, a
   singular system); an unexpected internal error also ends so (``FLEXWING_TRACEBACK=1`` shows its
   traceback);
-* exit status 130: interrupted (Ctrl-C).
+* exit status 130: interrupted (Ctrl-C);
+* a stdout that cannot take the output: exit status 1 and one line when it is full (a disk,
+  ``/dev/full``); exit status 141 (128 + SIGPIPE, a Unix tool's) and nothing when its reader
+  has closed it (``| head -1``).
 
 Outputs are written atomically, and a failed run removes the output folders it created while
 they are empty: nothing half-written is left behind.  The study commands (``stability``,
@@ -21,24 +24,39 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 from collections.abc import Callable
 
 import numpy as np
 
 from simulator.model.toml_io import ModelError, load_model
-from simulator.failures import OutputError, StageError, UsageError, one_line, stage
+from simulator.failures import OutputError, StageError, StdoutError, UsageError, emit, flush_stdout, one_line, stage
 
 EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with its errors as one line (UsageError) instead of usage text and exit."""
+    """argparse with its errors as one line (UsageError) instead of usage text and exit, and
+    -1e3, -inf, -nan taken as negative numbers (values, then refused by their range) rather
+    than options."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.I)
 
     def error(self, message: str):
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
+
+    def print_help(self, file=None):
+        """--help on stdout through :func:`emit` (argparse would drop a failed write silently)."""
+        if file is None:
+            emit(self.format_help().rstrip("\n"))
+        else:
+            super().print_help(file)
 
 
 def _count(text: str) -> int:
@@ -93,9 +111,9 @@ def _add_model_argument(parser: argparse.ArgumentParser) -> None:
 
 def _print(result: dict, as_json: bool, lines: Callable[[dict], list[str]]) -> None:
     if as_json:
-        print(json.dumps(result, indent=2))
+        emit(json.dumps(result, indent=2))
     else:
-        print("\n".join(lines(result)))
+        emit("\n".join(lines(result)))
 
 
 def cmd_model_check(args: argparse.Namespace) -> int:
@@ -171,10 +189,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     summary = run(args.scenario, args.out, quiet=args.quiet)
     if args.json:
-        print(json.dumps(summary, indent=2))
+        emit(json.dumps(summary, indent=2))
     else:
-        print("\n".join(report(summary)))
-        print(f"summary written to {args.out}/summary.json")
+        emit("\n".join(report(summary)) + f"\nsummary written to {args.out}/summary.json")
     return 0
 
 
@@ -186,7 +203,8 @@ def cmd_fmu_build(args: argparse.Namespace) -> int:
 
     from fmu.build import FmuSettings, build_fmu
 
-    from simulator.run import check_chain, check_output_file, prepare_output, remove_empty
+    from simulator.outputs import check_output_file, prepare_output, remove_empty
+    from simulator.run import check_chain
 
     if not str(args.out).strip():
         raise OutputError("--out: the output folder must be named, got an empty string")
@@ -204,7 +222,7 @@ def cmd_fmu_build(args: argparse.Namespace) -> int:
     except BaseException:
         remove_empty(created)
         raise
-    print(f"FMU written to {path}")
+    emit(f"FMU written to {path}")
     return 0
 
 
@@ -307,11 +325,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command; returns the exit status (0, or 1, 2, 130 as in the module docstring)."""
+    """Run the command; returns the exit status (0, or 1, 2, 130, 141 as in the module docstring)."""
     try:
         args = build_parser().parse_args(argv)
         np.set_printoptions(precision=5, suppress=True)
-        return int(args.func(args))
+        status = int(args.func(args))
+        flush_stdout()
+        return status
+    except StdoutError as exc:
+        _discard_stdout()
+        if exc.broken:
+            return EXIT_BROKEN_PIPE
+        _error(str(exc))
+        return EXIT_FAILED
     except (ModelError, OutputError, UsageError) as exc:
         _error(str(exc))
         return EXIT_BAD_INPUT
@@ -329,7 +355,21 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _error(message: str) -> None:
-    print("flexwing: error: " + " ".join(message.split()), file=sys.stderr)
+    try:
+        print("flexwing: error: " + " ".join(message.split()), file=sys.stderr)
+    except OSError:
+        pass  # a stderr that cannot take it either
+
+
+def _discard_stdout() -> None:
+    """Point stdout at the null device: what is left in its buffer goes there at the exit,
+    instead of failing again in the interpreter's last flush."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (OSError, ValueError, AttributeError):
+        pass  # no file descriptor (a captured stdout): nothing flushes it at the exit
 
 
 if __name__ == "__main__":

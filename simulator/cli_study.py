@@ -8,21 +8,34 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 from pathlib import Path
 
-from simulator.failures import OutputError, UsageError, one_line, stage
+from simulator.failures import OutputError, UsageError, emit, one_line, stage
 from simulator.model.toml_io import load_model
 
 
 def _json_target(path: str | None) -> Path | None:
-    """The --json FILE of a command, checked before any computation (its folder must exist)."""
-    from simulator.run import check_output_file
+    """The --json FILE of a command, checked before any computation; its missing folders are
+    created when it is written (:func:`simulator.outputs.write_output_file`)."""
+    from simulator.outputs import check_output_file
 
     if path is None:
         return None
     if not path.strip():
         raise OutputError("--json: the file must be named, got an empty string")
     return check_output_file(Path(path), "--json")
+
+
+def _check_json_target(args: argparse.Namespace, target: Path | None, inputs: list) -> None:
+    """--json FILE neither a file the command reads (it would be overwritten) nor its --plots DIR."""
+    if target is None:
+        return
+    for p in inputs:
+        if p is not None and target.exists() and Path(p).exists() and os.path.samefile(target, p):
+            raise UsageError(f"--json: {target} is the input file {p}; the result would overwrite it")
+    if args.plots is not None and args.plots.strip() and Path(args.plots).resolve() == target.resolve():
+        raise UsageError(f"--json, --plots: both name {target}; the JSON file goes beside or into the plot folder")
 
 
 MAX_WORKERS = 256  # the local executor's range (simulator.stability.executor.LocalExecutor)
@@ -44,16 +57,18 @@ def _stability_input(args: argparse.Namespace):
     stability``: the positional file is a model when it has a ``[components]`` table, a
     scenario otherwise (the built-in flying wing with the study's defaults when omitted);
     ``--speeds`` and ``--altitude`` override either.  The settings are a StudySettings or, for
-    a scenario with ``[preload]``, a PreloadScenario."""
+    a scenario with ``[preload]``, a PreloadScenario; the scenario is its file (None for none)."""
     import dataclasses
 
     from simulator.flight.atmosphere import standard_atmosphere
-    from simulator.scenario import PreloadScenario, is_model_file, load_scenario
+    from simulator.scenario import PreloadScenario, check_preload_model, is_model_file, load_scenario
     from simulator.stability.study import StudySettings
 
+    source = None
     if args.scenario is not None and not is_model_file(args.scenario):
         scenario = load_scenario(args.scenario)
-        model_path, settings = scenario.model, scenario.settings
+        model_path, settings, source = scenario.model, scenario.settings, scenario.source
+        check_preload_model(scenario, load_model(model_path))
     else:
         model_path, settings = args.scenario, StudySettings()
     overrides = {}
@@ -74,7 +89,7 @@ def _stability_input(args: argparse.Namespace):
             settings = dataclasses.replace(settings, **overrides)
     except (TypeError, ValueError) as exc:
         raise UsageError(f"--speeds/--altitude: {exc}") from None
-    return model_path, settings
+    return model_path, settings, source
 
 
 def _stability_lines(result: dict, ran: set[str]) -> list[str]:
@@ -104,7 +119,7 @@ def _preload_lines(result: dict) -> list[str]:
 
 def _plots_folder(args: argparse.Namespace):
     """(the ``--plots`` folder or None, the folders created for it: removed again on failure)."""
-    from simulator.run import prepare_output
+    from simulator.outputs import prepare_output
 
     if args.plots is None:
         return None, []
@@ -115,39 +130,42 @@ def _plots_folder(args: argparse.Namespace):
 
 
 def _report(result: dict, lines: list[str], target, plots, written) -> int:
-    """Write ``result`` to the JSON ``target`` (atomically, when given) and print ``lines``, the
-    plots written and the elapsed time."""
-    from simulator.archive import atomic_write
+    """Write ``result`` to the JSON ``target`` (atomically, with its missing folders, when
+    given) and print ``lines``, the plots written and the elapsed time."""
+    from simulator.outputs import write_output_file
 
     if target is not None:
-        text = json.dumps(result, indent=2).encode()
-        atomic_write(target, lambda f: f.write(text))
+        with stage("--json output"):
+            write_output_file(target, json.dumps(result, indent=2).encode())
     if written:
         lines.append(f"{len(written)} plots written to {plots}: " + ", ".join(p.name for p in written))
     lines.append(f"({result['elapsed_s']:.1f} s" + (f"; JSON written to {target})" if target else ")"))
-    print("\n".join(lines))
+    emit("\n".join(lines))
     return 0
 
 
 def cmd_stability(args: argparse.Namespace) -> int:
     import time
 
-    from simulator.run import remove_empty
+    from simulator.outputs import remove_empty
     from simulator.scenario import PreloadScenario
     from simulator.stability.study import run_study, summary
 
+    from simulator.run import check_chain, check_lattice
+
     target = _json_target(args.json)
-    model_path, settings = _stability_input(args)
+    model_path, settings, source = _stability_input(args)
+    _check_json_target(args, target, [args.scenario, model_path])
     preload = isinstance(settings, PreloadScenario)
-    model = None if preload else load_model(model_path)
-    if model is not None and model.is_cantilever:
+    model = load_model(model_path)
+    if preload:
+        check_lattice(model, settings.settings.lattice, source)
+    elif model.is_cantilever:
         raise UsageError(f"stability: {model.source} is a cantilever wing; a speed sweep needs a free aircraft "
                          "(a centre body and two wings); a cantilever's flutter is a preload scenario's "
                          "([preload], see scenarios/)")
-    if model is not None:
-        from simulator.run import check_chain
-
-        check_chain(model, density=settings.lattice)
+    else:
+        check_chain(model, density=settings.lattice, scenario=source)
     if args.workers > MAX_WORKERS:
         raise UsageError(f"--workers: {args.workers} is outside the allowed range [1, {MAX_WORKERS}]")
     if args.scheduler is not None:
@@ -203,12 +221,13 @@ def _onset_lines(result: dict) -> list[str]:
 def cmd_onset(args: argparse.Namespace) -> int:
     import time
 
-    from simulator.run import remove_empty
+    from simulator.outputs import remove_empty
     from simulator.scenario import PreloadScenario
     from simulator.timesim.onset import onset_study
 
     target = _json_target(args.json)
-    model_path, settings = _stability_input(args)
+    model_path, settings, source = _stability_input(args)
+    _check_json_target(args, target, [args.scenario, model_path])
     if isinstance(settings, PreloadScenario):
         raise UsageError(f"onset: {args.scenario} is a preload scenario; onset needs a stability scenario "
                          "(a free aircraft's speed sweep)")
@@ -218,7 +237,7 @@ def cmd_onset(args: argparse.Namespace) -> int:
                          "free aircraft (a centre body and two wings)")
     from simulator.run import check_chain
 
-    check_chain(model, density=settings.lattice)
+    check_chain(model, density=settings.lattice, scenario=source)
     plots, created = _plots_folder(args)
     t0 = time.perf_counter()
     try:

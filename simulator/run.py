@@ -14,9 +14,7 @@ scenario the job is the built-in flying wing's body-freedom-flutter study
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -27,6 +25,7 @@ import numpy as np
 from simulator.aero.aircraft_planforms import LatticeDensity
 from simulator.aero.air_loads import lift_distribution, wing_test_load
 from simulator.failures import OutputError, one_line, stage
+from simulator.outputs import check_output_file, prepare_output, remove_empty
 from simulator.model.aircraft import AircraftModel, Role
 from simulator.model.toml_io import ModelError, load_model
 from simulator.progress import Progress
@@ -44,7 +43,7 @@ from simulator.rom.io import (
 )
 from simulator.rom.model import NonlinearROM
 from simulator.rom.response import tip_response, wing_axes
-from simulator.scenario import PreloadScenario, ScenarioError, is_model_file, load_scenario
+from simulator.scenario import PreloadScenario, ScenarioError, check_preload_model, is_model_file, load_scenario
 from simulator.scenario.time_io import TimeRuns
 from simulator.stability.study import StudySettings
 from simulator.structure.assembly import Constraints, mass_matrix, stiffness_matrix
@@ -66,12 +65,50 @@ MIN_TEST_LIFT_COEFFICIENT = 0.05
 # of a stiff model shows there first (the reference wing with EA at the 1e12 N ceiling: 0.3 %,
 # elastic frequencies unchanged to 1e-7; a 100 m wing of the same sections: 0.14 %)
 RIGID_BODY_TOLERANCE = 0.05
+# highest over lowest frequency of the wing ROM's linear modes (the lowest flap, chord and torsion
+# modes of the clamped wing): the reference flying wing's spread 166, the Goland wing's 147; with
+# 10 and 100 times its EI_chord (spreads 250, 750) the reference wing's nonlinear cases run (body-
+# freedom flutter at 30.0 and 29.8 m/s); with 1000 times (2370) its ROM is identified but its
+# nonlinear trims do not converge
+MAX_BASIS_SPREAD = 1000.0
 # the lattice the recordings draw (not the aerodynamics'): 4 boxes per metre, 3 chordwise
 DRAWING_LATTICE = LatticeDensity(4.0, 3)
 
 
 def _stderr_notice(message: str) -> None:
     print(f"flexwing: notice: {message}", file=sys.stderr)
+
+
+def check_lattice(model: AircraftModel, density: LatticeDensity | None = None, scenario: str | None = None) -> None:
+    """The lattice of ``density`` (None: the stability study's default) on ``model``: at most
+    :data:`~simulator.aero.aircraft_planforms.MAX_BOXES` boxes (the doublet lattice's memory, see
+    there) and, on each wing, chordwise boxes enough for its hinge lines; ModelError naming the
+    ``scenario`` file's ``[lattice]`` the density comes from or, for the default, the model file."""
+    from simulator.aero.aircraft_planforms import BYTES_PER_BOX_PAIR, MAX_BOXES, lattice_size
+    from simulator.stability.study import StudySettings
+
+    density = StudySettings().lattice if density is None else density
+    bpm, nc = density.boxes_per_metre, density.n_chord
+    for c in model.components:
+        hinges = sorted({cs.hinge_chord_fraction for cs in c.control_surfaces} if c.lifting else set())
+        if nc < len(hinges) + 1:
+            at = f"components.{c.name}'s control-surface hinge lines at {', '.join(f'{h:g}' for h in hinges)} chord"
+            raise ModelError(f"{scenario}: lattice.chordwise_boxes: {nc} boxes cannot hold {at}; allowed "
+                             f"[{len(hinges) + 1}, 64] here" if scenario else
+                             f"{model.source}: components.{c.name}.control_surfaces: the study's {nc} chordwise "
+                             f"boxes cannot hold {at}; a scenario with [lattice] chordwise_boxes >= "
+                             f"{len(hinges) + 1} can")
+    n = lattice_size(model, density)
+    if n > MAX_BOXES:
+        span = sum(float(c.stations[-1] - c.stations[0]) for c in model.components if c.lifting)
+        why = (f"at most {MAX_BOXES} (the doublet lattice takes about {BYTES_PER_BOX_PAIR / 1e3:g} kB x boxes^2 "
+               f"of memory, {BYTES_PER_BOX_PAIR * MAX_BOXES ** 2 / 1e9:.0f} GB at {MAX_BOXES})")
+        raise ModelError(f"{scenario}: lattice: boxes_per_metre = {bpm:g} x chordwise_boxes = {nc} on the {span:g} m "
+                         f"lifting span of {model.source} make {n} boxes; {why}: boxes_per_metre x chordwise_boxes "
+                         f"up to about {MAX_BOXES / span:.3g} here" if scenario else
+                         f"{model.source}: components: the {span:g} m lifting span makes {n} boxes of the study's "
+                         f"lattice ({bpm:g} boxes per metre x {nc} chordwise); {why}: a lifting span up to about "
+                         f"{MAX_BOXES / (bpm * nc):.3g} m, or a scenario with a coarser [lattice]")
 
 
 def check_control_surfaces(model: AircraftModel, density: LatticeDensity | None = None) -> None:
@@ -100,15 +137,18 @@ def check_control_surfaces(model: AircraftModel, density: LatticeDensity | None 
 
 
 def check_chain(model: AircraftModel, settings: IdentificationSettings = IdentificationSettings(),
-                density: LatticeDensity | None = None) -> None:
+                density: LatticeDensity | None = None, scenario: str | None = None) -> None:
     """What the chain needs of a model beyond the ranges of its fields, checked in about 0.2 s
     before any long computation; ModelError naming the file, the component and the reason.
 
     * the free-free model has its six rigid-body modes (a well-conditioned stiffness matrix);
-    * the right wing's lowest clamped modes hold the flap, chord and torsion modes the ROM
-      basis takes (the first step of the identification, :func:`simulator.rom.basis.build_basis`);
+    * the right wing's ROM basis, its lowest clamped flap, chord and torsion modes, can be built
+      (the first step of the identification, :func:`simulator.rom.basis.build_basis`) and spans
+      at most ``MAX_BASIS_SPREAD`` in frequency;
     * the right wing lifts at the test incidence (``MIN_TEST_LIFT_COEFFICIENT``);
-    * a free aircraft has control surfaces, each on boxes of the lattice of ``density``
+    * the lattice of ``density`` (from the ``scenario`` file, when given) fits the doublet
+      lattice's memory and the hinge lines (:func:`check_lattice`);
+    * a free aircraft has control surfaces, each on boxes of that lattice
       (:func:`check_control_surfaces`).
     """
     src = model.source
@@ -126,21 +166,9 @@ def check_chain(model: AircraftModel, settings: IdentificationSettings = Identif
     wing = component_mesh(stick, Role.RIGHT_WING)
     fixed = Constraints.clamped(wing, 0).fixed
     right = model.component(Role.RIGHT_WING)
-    try:
-        build_basis(wing, stiffness_matrix(wing), mass_matrix(wing), fixed, n_flap=settings.n_flap,
-                    n_chord=settings.n_chord, n_torsion=settings.n_torsion, n_spanwise=0,
-                    mode_set=settings.mode_set)
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        semispan = right.stations[-1] - right.stations[0]
-        raise ModelError(
-            f"{src}: components.right_wing: the wing ROM basis ({settings.n_flap} flap, "
-            f"{settings.n_chord} chord, {settings.n_torsion} torsion modes among the lowest "
-            f"clamped-wing modes) cannot be built: {' '.join(str(exc).split())}; one of the wing's "
-            f"EI_chord/EI_flap (up to {np.max(right.EI_chord / right.EI_flap):.3g}), GJ/EI_flap "
-            f"(up to {np.max(right.GJ / right.EI_flap):.3g}) or semispan/root chord "
-            f"({semispan / right.chord[0]:.3g}) is outside what the ROM identification handles "
-            "(the reference flying wing: 40, 0.5 and 5.8)"
-        ) from None
+    _check_basis(model, wing, fixed, settings)
+    if density is not None or not model.is_cantilever:  # a cantilever's static chain has no lattice
+        check_lattice(model, density, scenario)
     lift = wing_test_load(model)(np.zeros((wing.n_nodes, 6)))[1:, 2].sum()
     cl = lift / right.planform_area
     if not abs(cl) >= MIN_TEST_LIFT_COEFFICIENT:
@@ -150,6 +178,27 @@ def check_chain(model: AircraftModel, settings: IdentificationSettings = Identif
             "and twist_deg bring the wing close to zero lift there)"
         )
     check_control_surfaces(model, density)
+
+
+def _check_basis(model: AircraftModel, wing, fixed: np.ndarray, settings: IdentificationSettings) -> None:
+    """The right wing's ROM basis can be built and spans at most ``MAX_BASIS_SPREAD`` in frequency."""
+    right = model.component(Role.RIGHT_WING)
+    semispan = right.stations[-1] - right.stations[0]
+    ratios = (f"one of the wing's EI_chord/EI_flap (up to {np.max(right.EI_chord / right.EI_flap):.3g}), GJ/EI_flap "
+              f"(up to {np.max(right.GJ / right.EI_flap):.3g}) or semispan/root chord ({semispan / right.chord[0]:.3g}) "
+              "is outside what the ROM identification handles (the reference flying wing: 40, 0.5 and 5.8)")
+    what = (f"{model.source}: components.right_wing: the wing ROM basis ({settings.n_flap} flap, {settings.n_chord} "
+            f"chord, {settings.n_torsion} torsion modes, the lowest of each class of the clamped wing)")
+    try:
+        basis = build_basis(wing, stiffness_matrix(wing), mass_matrix(wing), fixed, n_flap=settings.n_flap,
+                            n_chord=settings.n_chord, n_torsion=settings.n_torsion, n_spanwise=0,
+                            mode_set=settings.mode_set)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise ModelError(f"{what} cannot be built: {' '.join(str(exc).split())}; {ratios}") from None
+    f = basis.frequencies_hz
+    if not f.max() <= MAX_BASIS_SPREAD * f.min():
+        raise ModelError(f"{what} spans {f.min():.4g} to {f.max():.4g} Hz, {f.max() / f.min():.3g} times its lowest "
+                         f"frequency; at most {MAX_BASIS_SPREAD:g} times (the reference flying wing: 166): {ratios}")
 
 
 def right_wing_rom(
@@ -180,58 +229,6 @@ def right_wing_rom(
     if cache is not None:
         save_rom(ident.rom, cache, key=key)
     return ident.rom, info
-
-
-def prepare_output(out: Path, option: str = "--out") -> list[Path]:
-    """Create the output folder (and its missing parents) and check that it takes files, before
-    any computation; OutputError naming the ``option`` otherwise. Returns the folders created,
-    deepest first."""
-    if out.exists() and not out.is_dir():
-        raise OutputError(f"{out}: the output folder ({option}) is an existing file, not a folder")
-    created = []
-    p = out
-    while not p.exists() and p != p.parent:
-        created.append(p)
-        p = p.parent
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
-            pass
-    except OSError as exc:
-        remove_empty(created)
-        raise OutputError(f"{out}: the output folder ({option}) cannot be written: {exc.strerror or exc}") from None
-    return created
-
-
-def check_output_file(path: Path, option: str) -> Path:
-    """A file the command will write (atomically, :func:`simulator.archive.atomic_write`),
-    checked before any computation: not a folder, its folder existing and taking a new file
-    (tried), or an existing stream (``/dev/stdout``, a pipe) open for writing; OutputError
-    naming ``option`` otherwise."""
-    target = Path(os.path.realpath(path)) if path.is_symlink() else path
-    if target.is_dir():
-        raise OutputError(f"{option}: {path} is a folder, not a file")
-    if target.exists() and not target.is_file():
-        if not os.access(target, os.W_OK):
-            raise OutputError(f"{option}: {path} cannot be written")
-        return path
-    if not target.parent.is_dir():
-        raise OutputError(f"{option}: the folder {target.parent} does not exist")
-    try:
-        with tempfile.TemporaryFile(dir=target.parent):
-            pass
-    except OSError as exc:
-        raise OutputError(f"{option}: the folder {target.parent} cannot be written: {exc.strerror or exc}") from None
-    return path
-
-
-def remove_empty(folders: list[Path]) -> None:
-    """Remove the folders (deepest first) while they are empty."""
-    for folder in folders:
-        try:
-            folder.rmdir()
-        except OSError:
-            return
 
 
 def _one_g(model: AircraftModel, stick: StickModel, rom: NonlinearROM, weight: float) -> dict:
@@ -268,8 +265,8 @@ def _one_g(model: AircraftModel, stick: StickModel, rom: NonlinearROM, weight: f
 class Job:
     """What ``flexwing run`` does: its name, the model (and its file, None for the built-in
     flying wing), the study settings (StudySettings, a PreloadScenario, or None for a
-    cantilever's static chain alone), whether the stability sweep (or preload study) runs, and
-    the time-domain runs (None for none)."""
+    cantilever's static chain alone), whether the stability sweep (or preload study) runs, the
+    time-domain runs (None for none) and the scenario file (None for a model file alone)."""
 
     name: str
     model: AircraftModel
@@ -277,6 +274,7 @@ class Job:
     settings: StudySettings | PreloadScenario | None
     sweep: bool
     time: TimeRuns | None
+    scenario: str | None = None
 
 
 def job_of(path: str | None) -> Job:
@@ -288,10 +286,11 @@ def job_of(path: str | None) -> Job:
         sc = load_scenario(path)
         model_path = None if sc.model is None else str(sc.model)
         model = load_model(model_path)
+        check_preload_model(sc, model)
         if sc.time is not None and model.is_cantilever:
             raise ScenarioError(f"{sc.source}: time: the time-domain runs need a free aircraft; "
                                 f"{model.source} is a wing clamped at its root")
-        return Job(sc.name, model, model_path, sc.settings, sc.sweep, sc.time)
+        return Job(sc.name, model, model_path, sc.settings, sc.sweep, sc.time, sc.source)
     model = load_model(path)
     if model.is_cantilever:
         return Job("static_chain", model, path, None, False, None)
@@ -316,7 +315,8 @@ def run(
     if not str(out_dir).strip():
         raise OutputError("--out: the output folder must be named, got an empty string")
     out = Path(out_dir)
-    check_chain(job.model, density=getattr(getattr(job.settings, "settings", job.settings), "lattice", None))
+    check_chain(job.model, density=getattr(getattr(job.settings, "settings", job.settings), "lattice", None),
+                scenario=job.scenario)
     created = prepare_output(out)
     try:
         for name in ("summary.json", ROM_FILE):
@@ -332,7 +332,8 @@ def run(
         summary.update(_study(job, out, rom, progress))
         summary["elapsed_s"] = time.perf_counter() - t0
         text = json.dumps(summary, indent=2).encode()
-        atomic_write(out / "summary.json", lambda f: f.write(text))
+        with stage("summary.json"):
+            atomic_write(out / "summary.json", lambda f: f.write(text))
     except BaseException:
         remove_empty(created)
         raise

@@ -38,6 +38,15 @@ class LatticeDensity:
 
 SURFACE_IDS = {Role.CENTRE_BODY: 0, Role.RIGHT_WING: 1, Role.LEFT_WING: 2}
 
+# Most boxes of a lattice the doublet lattice takes. Its memory grows with the square of the box
+# count n: a complex n x n normalwash and pressure matrix (16 n^2 bytes each) per reduced
+# frequency -- the stability study keeps its 15 -- and the frequency-independent kernel set-up (5
+# kernel points of every box pair, twice for a half lattice with its mirror image); measured 0.65
+# to 1.2 kB x n^2 in all (1.2 kB: a cantilever's half lattice with its image), so 3000 boxes take
+# up to 11 GB, half the memory of the machines the project runs on (23 GB), and minutes per lattice.
+MAX_BOXES = 3000
+BYTES_PER_BOX_PAIR = 1200
+
 
 def model_planforms(
     model: AircraftModel, density: LatticeDensity = LatticeDensity(), roles: tuple[Role, ...] | None = None
@@ -69,3 +78,8 @@ def model_planforms(
 def model_lattice(model: AircraftModel, density: LatticeDensity = LatticeDensity()) -> Lattice:
     """The undeformed lattice of the whole model."""
     return build_lattice(model_planforms(model, density))
+
+
+def lattice_size(model: AircraftModel, density: LatticeDensity = LatticeDensity()) -> int:
+    """Boxes of :func:`model_lattice` of ``model`` at ``density``, counted without building it."""
+    return sum(int(np.sum(p.n_span)) * p.n_chord for p in model_planforms(model, density))

@@ -98,6 +98,13 @@ _COMPONENT_SCALARS = {
 }
 _COMPONENT_KEYS = set(_STATION_FIELDS) | _COMPONENT_SCALARS
 _TOP_KEYS = {"schema_version", "name", "description", "reference", "components"}
+# the top-level keys and tables of a scenario file (simulator.scenario) that a model file has not
+SCENARIO_KEYS = frozenset({"model", "flight", "speeds", "cases", "lattice", "preload", "time"})
+
+
+def scenario_keys(raw: dict) -> list[str]:
+    """The scenario keys of a parsed TOML file without ``[components]``: it is a scenario file."""
+    return [] if "components" in raw else sorted(SCENARIO_KEYS & raw.keys())
 
 
 class _Reader:
@@ -379,6 +386,9 @@ def parse_model(text: str, source: str = "<memory>") -> AircraftModel:
         raise ModelError(f"{source}: not valid TOML: {exc}") from None
     except RecursionError:
         raise ModelError(f"{source}: not valid TOML: nested too deeply") from None
+    if keys := scenario_keys(raw):
+        raise r.fail(keys[0], f"a scenario key ({', '.join(keys)}): {source} is a scenario file, not a model file "
+                              "(a model file has [components]); run, stability and onset take scenario files")
     r.keys(raw, _TOP_KEYS, "", {"schema_version", "name", "reference", "components"})
     version = raw["schema_version"]
     if version != SCHEMA_VERSION:

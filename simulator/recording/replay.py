@@ -70,6 +70,22 @@ def viewer_command(rrd: str | Path, web: bool = False, port: int = GRPC_PORT, we
 RRD_MAGIC = b"RRF"  # the first bytes of rerun's .rrd files (then the encoding version, "2" now)
 
 
+def _check_rrd_stream(path: Path) -> None:
+    """rerun's reader opens the file (its stream header, its footer when there is one): a file
+    it cannot read is refused here, not left to the viewer (which would log the error and serve
+    an empty recording). A killed recording without its footer opens (up to its last message)."""
+    import warnings
+
+    from rerun.chunk import RrdReader
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            RrdReader(path)
+    except Exception as exc:  # rerun raises its own error types for unreadable files
+        raise RecordingReadError(f"{path}: not a readable rerun recording ({' '.join(str(exc).split())})") from None
+
+
 def _rrd_of(path: Path, tmp: Path) -> Path:
     if not path.is_file():
         raise OutputError(f"{path}: no such recording file")
@@ -83,6 +99,7 @@ def _rrd_of(path: Path, tmp: Path) -> Path:
         if head != RRD_MAGIC:
             raise RecordingReadError(f"{path}: not an RRD recording (it does not start with the "
                                      f"{RRD_MAGIC.decode()} header of rerun's files)")
+        _check_rrd_stream(path)
         return path
     if suffix != ".mcap":
         raise OutputError(f"{path}: a recording is an .rrd or an .mcap file")

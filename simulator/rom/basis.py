@@ -422,26 +422,28 @@ def build_basis(
     n_static        : static correction vectors added after the linear modes (before the spanwise
                       ones), from ``static_loads`` (n_dof, k) by :func:`static_correction_vectors`;
                       labelled "static1", ..., classed flap / chord / torsion / axial like the modes
-    Linear modes are taken lowest-first within each class from ``n_candidates`` modes.
+    Linear modes are taken lowest-first within each class from the ``n_candidates`` lowest modes,
+    doubled (up to all) while a class has too few there (a fine mesh has many flap and torsion
+    modes below its higher chord modes: the Goland wing of 40 elements, one chord mode in 40).
     """
     Kd, Md = _dense(K), _dense(M)
-    if modes is None:
-        Msel = Md if mode_set is LinearModeSet.COUPLED else _dense(mass_matrix(decoupled_section_mesh(mesh)))
-        freq, shapes = linear_modes(Kd, Msel, fixed_dofs, n_candidates)
-    else:
-        freq, shapes = np.asarray(modes[0], float), np.asarray(modes[1], float)
-    kinds, _ = classify_modes(mesh, Kd, shapes)
     want = {"flap": n_flap, "chord": n_chord, "torsion": n_torsion, "axial": n_axial}
-    picked: list[int] = []
-    count = {k: 0 for k in want}
-    for j, k in enumerate(kinds):
-        if count[k] < want[k]:
-            picked.append(j)
-            count[k] += 1
-    short = {k: want[k] - count[k] for k in want if count[k] < want[k]}
+    n_free = Kd.shape[0] - np.unique(np.asarray(fixed_dofs, int)).size
+    n = min(int(n_candidates), n_free)
+    Msel = Md if mode_set is LinearModeSet.COUPLED else _dense(mass_matrix(decoupled_section_mesh(mesh)))
+    while True:
+        if modes is None:
+            freq, shapes = linear_modes(Kd, Msel, fixed_dofs, n)
+        else:
+            freq, shapes = np.asarray(modes[0], float), np.asarray(modes[1], float)
+        kinds, _ = classify_modes(mesh, Kd, shapes)
+        picked = [j for j, k in enumerate(kinds) if kinds[:j].count(k) < want[k]]  # the lowest of each class
+        short = {k: want[k] - kinds.count(k) for k in want if kinds.count(k) < want[k]}
+        if not short or modes is not None or n >= n_free:
+            break
+        n = min(2 * n, n_free)
     if short:
         raise ValueError(f"not enough linear modes of each class in {len(kinds)} candidates: {short}")
-    picked.sort()
     Phi = shapes[:, picked]
     freq = np.asarray(freq)[picked]
     if mode_set is LinearModeSet.DECOUPLED_RITZ:

@@ -3,6 +3,8 @@ cases, lattice; or the preloads of a cantilever wing's flutter study) and the ti
 of ``flexwing run`` (:mod:`simulator.scenario.time_io`), read and validated like the model files
 (:mod:`simulator.scenario.toml_io`)."""
 
-from .toml_io import PreloadScenario, Scenario, ScenarioError, is_model_file, load_scenario, parse_scenario
+from .toml_io import (PreloadScenario, Scenario, ScenarioError, check_preload_model, is_model_file, load_scenario,
+                      parse_scenario)
 
-__all__ = ["PreloadScenario", "Scenario", "ScenarioError", "is_model_file", "load_scenario", "parse_scenario"]
+__all__ = ["PreloadScenario", "Scenario", "ScenarioError", "check_preload_model", "is_model_file", "load_scenario",
+           "parse_scenario"]

@@ -53,7 +53,7 @@ from typing import Any
 
 from simulator.aero.aircraft_planforms import LatticeDensity
 from simulator.flight.atmosphere import standard_atmosphere
-from simulator.model.toml_io import ModelError, _Reader, decode_model_text
+from simulator.model.toml_io import SCENARIO_KEYS, ModelError, _Reader, decode_model_text, scenario_keys
 from simulator.stability.cases import Case, ElasticAxes
 from simulator.stability.preload import PreloadSettings
 from simulator.stability.study import StudySettings
@@ -63,15 +63,14 @@ from .time_io import TimeRuns, parse_time_runs
 SCHEMA_VERSION = 1
 
 __all__ = ["SCHEMA_VERSION", "Scenario", "PreloadScenario", "ScenarioError", "parse_scenario", "load_scenario",
-           "is_model_file"]
+           "is_model_file", "check_preload_model"]
 
 
 class ScenarioError(ModelError):
     """A scenario file that cannot be used; the message names file, field and allowed values."""
 
 
-_TOP_KEYS = {"schema_version", "name", "description", "model", "flight", "speeds", "cases", "lattice", "preload",
-             "time"}
+_TOP_KEYS = {"schema_version", "name", "description"} | SCENARIO_KEYS
 _DEFAULT = StudySettings()
 _PRELOAD_DEFAULT = PreloadSettings()
 MAX_TIP_FORCE_N = 1e7
@@ -178,6 +177,11 @@ def parse_scenario(text: str, source: str = "<memory>", folder: Path | None = No
         model = (folder or Path.cwd()) / r.string(raw["model"], "model")
         if not model.is_file():
             raise r.fail("model", f"the model file {model} does not exist")
+        target = _toml_of(model)
+        if target is not None and scenario_keys(target):
+            itself = " (this very file)" if source != "<memory>" and model.resolve() == Path(source).resolve() else ""
+            raise r.fail("model", f"{model} is a scenario file{itself}, not a model file (a model file has "
+                                  "[components])")
 
     flight = _table(r, raw, "flight", {"altitude_m"})
     speeds = _table(r, raw, "speeds", {"min_m_s", "max_m_s", "count"})
@@ -211,6 +215,14 @@ def parse_scenario(text: str, source: str = "<memory>", folder: Path | None = No
     return Scenario(name, description, model, settings, source, time_runs, sweep)
 
 
+def check_preload_model(scenario: Scenario, model) -> None:
+    """A preload scenario's model is a cantilever wing (checked once the model is read, before
+    any computation); ScenarioError naming the scenario's ``model`` otherwise."""
+    if isinstance(scenario.settings, PreloadScenario) and not model.is_cantilever:
+        raise ScenarioError(f"{scenario.source}: model: {model.source} is a free aircraft; a preload scenario's model "
+                            "is a cantilever wing (a right wing alone, clamped at its root)")
+
+
 def _read_text(path: Path) -> str:
     try:
         data = path.read_bytes()
@@ -219,14 +231,18 @@ def _read_text(path: Path) -> str:
     return decode_model_text(data, str(path))
 
 
+def _toml_of(path: Path) -> dict | None:
+    """The parsed TOML of a file, None when it is unreadable or not TOML."""
+    try:
+        return tomllib.loads(_read_text(path).removeprefix("\ufeff"))
+    except (ModelError, tomllib.TOMLDecodeError, RecursionError):
+        return None
+
+
 def is_model_file(path: str | Path) -> bool:
     """Whether a TOML file is a model file (it has a ``[components]`` table) rather than a
     scenario; unreadable or invalid TOML is neither (False: the scenario reader reports it)."""
-    try:
-        raw = tomllib.loads(_read_text(Path(path)).removeprefix("\ufeff"))
-    except (ModelError, tomllib.TOMLDecodeError):
-        return False
-    return "components" in raw
+    return "components" in (_toml_of(Path(path)) or {})
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -54,6 +54,18 @@ def long_wing(span_m: str = "4.80", area_m2: str = "1.345") -> str:
     return edit(r"^area_m2 = 1.345", f"area_m2 = {area_m2}", edit(r"^span_m = 4.80", f"span_m = {span_m}", text))
 
 
+def enlarged(factor: float) -> str:
+    """The built-in aircraft ``factor`` times as large (every length, the areas squared), of the
+    same sections."""
+
+    def times(m):
+        k = factor ** 2 if m.group(1) == "area_m2" else factor
+        values = re.sub(r"-?\d+(\.\d+)?(e[+-]?\d+)?", lambda n: f"{float(n.group(0)) * k:.6g}", m.group(2))
+        return f"{m.group(1)} = {values}"
+
+    return re.sub(r"^(\w+_m|area_m2) = (.*)$", times, BUILTIN, flags=re.M)
+
+
 def explicit_left(right_wing: str = RIGHT_WING) -> str:
     left = right_wing.replace("[components.right_wing", "[components.left_wing").replace("right_elevon", "left_elevon")
     return BUILTIN.split("[components.left_wing]")[0] + "[components.left_wing]" + left
@@ -62,6 +74,20 @@ def explicit_left(right_wing: str = RIGHT_WING) -> str:
 ZERO_LIFT = "zero_lift_alpha_deg = -1.0\ncm0 = 0.01\n\n# Elevon"
 ELEVON = "[[components.right_wing.control_surfaces]]\nname = \"right_elevon\"\nhinge_chord_fraction = 0.75\nspan_start_m = 1.2\nspan_end_m = 2.1\n"
 GOLAND = resources.files("simulator.model").joinpath("data/goland_wing.toml").read_text()
+GOLAND_PATH = str(resources.files("simulator.model").joinpath("data/goland_wing.toml"))
+# a stability scenario of seconds: the linear elastic case at three speeds on a coarse lattice
+LIN = ('schema_version = 1\nname = "lin"\n[speeds]\nmin_m_s = 30.0\nmax_m_s = 60.0\ncount = 3\n'
+       '[cases]\nrun = ["linear_elastic"]\npk = false\n[lattice]\nboxes_per_metre = 5.0\nchordwise_boxes = 4\n')
+
+
+def lattice(boxes_per_metre: float, chordwise: int, text: str = LIN) -> str:
+    return edit(r"^chordwise_boxes = 4", f"chordwise_boxes = {chordwise}",
+                edit(r"^boxes_per_metre = 5.0", f"boxes_per_metre = {boxes_per_metre}", text))
+
+
+def preload(extra: str = "") -> str:
+    return (f'schema_version = 1\nname = "pre"\nmodel = "{GOLAND_PATH}"\n{extra}'
+            '[preload]\ntip_forces_N = [0.0]\nn_modes = 4\n')
 
 # id -> (files {name: text or bytes}, argv after "flexwing" ({d} = the test folder), exit, fragment)
 BAD_INPUTS = {
@@ -81,7 +107,12 @@ BAD_INPUTS = {
         "components.right_wing: the wing ROM basis"),
     "chordwise bending 1000x stiffer": (
         {"m.toml": scaled("EI_chord_N_m2", 1e3)}, ["run", "{d}/m.toml", "--out", "{d}/out"], 2,
-        "not enough linear modes"),
+        "components.right_wing: the wing ROM basis (5 flap, 3 chord, 4 torsion modes, the lowest of each class of "
+        "the clamped wing) spans 6.017 to 1.406e+04 Hz, 2.34e+03 times its lowest frequency; at most 1000 times"),
+    "aircraft 12 times as large, at the study's lattice": (
+        {"m.toml": enlarged(12.0)}, ["model", "check", "{d}/m.toml"], 2,
+        "m.toml: components: the 57.6 m lifting span makes 3456 boxes of the study's lattice (10 boxes per metre x 6 "
+        "chordwise); at most 3000"),
     "wing near zero lift at the test incidence": (
         {"m.toml": BUILTIN.replace("zero_lift_alpha_deg = -1.0", "zero_lift_alpha_deg = 4.0")},
         ["run", "{d}/m.toml", "--out", "{d}/out"], 2, "|C_L| >= 0.05"),
@@ -138,6 +169,33 @@ BAD_INPUTS = {
                     "not a UTF-8 text file (byte 0x80 at offset 128)"),
     "empty file": ({"m.toml": ""}, ["model", "check", "{d}/m.toml"], 2, "m.toml: components: required field is missing"),
     "invalid TOML": ({"m.toml": "name = "}, ["modes", "{d}/m.toml"], 2, "not valid TOML"),
+    "a scenario as model file": ({"s.toml": LIN}, ["model", "check", "{d}/s.toml"], 2,
+                                 "s.toml: cases: a scenario key (cases, lattice, speeds): {d}/s.toml is a scenario "
+                                 "file, not a model file"),
+    # scenario files
+    "scenario whose model is itself": (
+        {"s.toml": LIN.replace('name = "lin"', 'name = "lin"\nmodel = "s.toml"')}, ["stability", "{d}/s.toml"], 2,
+        "s.toml: model: {d}/s.toml is a scenario file (this very file), not a model file"),
+    "scenario whose model is another scenario": (
+        {"s.toml": 'schema_version = 1\nname = "s"\nmodel = "t.toml"\n', "t.toml": LIN},
+        ["run", "{d}/s.toml", "--out", "{d}/out"], 2, "s.toml: model: {d}/t.toml is a scenario file, not a model file"),
+    "lattice of 307200 boxes": (
+        {"s.toml": lattice(1000.0, 64)}, ["stability", "{d}/s.toml"], 2,
+        "s.toml: lattice: boxes_per_metre = 1000 x chordwise_boxes = 64 on the 4.8 m lifting span of flying_wing.toml "
+        "(built-in) make 307200 boxes; at most 3000 (the doublet lattice takes about 1.2 kB x boxes^2 of memory"),
+    "preload scenario's lattice too dense (stability)": (
+        {"s.toml": preload("[lattice]\nboxes_per_metre = 100.0\nchordwise_boxes = 20\n")},
+        ["stability", "{d}/s.toml"], 2, "s.toml: lattice: boxes_per_metre = 100 x chordwise_boxes = 20 on the 6.096 m"),
+    "preload scenario's lattice too dense (run)": (
+        {"s.toml": preload("[lattice]\nboxes_per_metre = 100.0\nchordwise_boxes = 20\n")},
+        ["run", "{d}/s.toml", "--out", "{d}/out"], 2, "make 12200 boxes; at most 3000"),
+    "preload scenario of a free aircraft": (
+        {"s.toml": preload().replace(GOLAND_PATH, "m.toml"), "m.toml": BUILTIN}, ["run", "{d}/s.toml", "--out", "{d}/out"],
+        2, "s.toml: model: {d}/m.toml is a free aircraft; a preload scenario's model is a cantilever wing"),
+    "fewer chordwise boxes than hinge lines": (
+        {"s.toml": lattice(5.0, 1)}, ["onset", "{d}/s.toml"], 2,
+        "s.toml: lattice.chordwise_boxes: 1 boxes cannot hold components.right_wing's control-surface hinge lines "
+        "at 0.75 chord; allowed [2, 64] here"),
     "missing file": ({}, ["model", "check", "{d}/none.toml"], 2, "none.toml: cannot read model file: No such file"),
     "a folder as model file": ({}, ["run", "{d}", "--out", "{d}/out"], 2, "cannot read model file: Is a directory"),
     # options
@@ -159,8 +217,17 @@ BAD_INPUTS = {
                                      "must satisfy 0 < speed_min < speed_max < 300"),
     "stability: too few speeds": ({}, ["stability", "--speeds", "20", "30", "2"], 2,
                                   "n_speeds = 2 outside [3, 2000]"),
-    "stability: --json into a missing folder": ({}, ["stability", "--json", "{d}/none/s.json"], 2,
-                                                "does not exist"),
+    "stability: --json below a file": ({"taken": "x"}, ["stability", "--json", "{d}/taken/sub/s.json"], 2,
+                                       "--json: the folder {d}/taken/sub cannot be created: {d}/taken is a file"),
+    "stability: --json naming the scenario": ({"s.toml": LIN}, ["stability", "{d}/s.toml", "--json", "{d}/s.toml"], 2,
+                                              "--json: {d}/s.toml is the input file {d}/s.toml"),
+    "onset: --json naming the model of the scenario": (
+        {"s.toml": 'schema_version = 1\nname = "s"\nmodel = "m.toml"\n', "m.toml": BUILTIN},
+        ["onset", "{d}/s.toml", "--json", "{d}/m.toml"], 2, "--json: {d}/m.toml is the input file"),
+    "stability: --json and --plots one path": ({}, ["stability", "--json", "{d}/p", "--plots", "{d}/p"], 2,
+                                               "--json, --plots: both name {d}/p"),
+    "stability: --altitude -1e9": ({}, ["stability", "--altitude", "-1e9"], 2,
+                                   "--altitude: -1e+09 m is outside the allowed range [-500, 30000] m"),
     "stability: --json naming a folder": ({"sub/x": "x"}, ["stability", "--json", "{d}/sub"], 2,
                                           "is a folder, not a file"),
     "stability: --speeds N infinite": ({}, ["stability", "--speeds", "30", "60", "inf"], 2,
@@ -195,6 +262,8 @@ BAD_INPUTS = {
                                              "not a readable MCAP recording"),
     "replay: garbage .rrd": ({"x.rrd": bytes(range(100))}, ["replay", "{d}/x.rrd", "--web"], 2,
                              "not an RRD recording"),
+    "replay: RRD header, then garbage": ({"x.rrd": b"RRF2" + bytes(range(256)) * 4}, ["replay", "{d}/x.rrd", "--web"],
+                                         2, "x.rrd: not a readable rerun recording"),
 }
 
 # edge cases that are not errors
@@ -202,6 +271,9 @@ GOOD_INPUTS = {
     "UTF-8 byte-order mark": ({"m.toml": "\ufeff" + BUILTIN}, ["model", "check", "{d}/m.toml"]),
     "explicit left wing equal to the mirror": ({"m.toml": explicit_left()}, ["model", "check", "{d}/m.toml"]),
     "--n-clamped at its upper end": ({}, ["modes", "--n-clamped", "252", "--n-free", "8"]),
+    "Goland wing of 40 elements": ({"g.toml": GOLAND.replace("elements_per_segment = 20", "elements_per_segment = 40")},
+                                   ["modes", "{d}/g.toml", "--n-free", "8"]),
+    "--json into missing folders": ({"s.toml": LIN}, ["stability", "{d}/s.toml", "--json", "{d}/new/deeper/s.json"]),
 }
 
 
@@ -285,6 +357,21 @@ def test_unwritable_json_folder_is_refused_before_any_computation(tmp_path, caps
     assert f"--json: the folder {folder} cannot be written" in line
 
 
+def test_json_write_that_fails_removes_the_folders_it_created(tmp_path, capsys, monkeypatch):
+    """--json into missing folders: created when the result is written, removed again when that fails."""
+    import simulator.outputs
+
+    def full_disk(path, write):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(simulator.outputs, "atomic_write", full_disk)
+    (tmp_path / "s.toml").write_text(LIN)
+    assert main(["stability", str(tmp_path / "s.toml"), "--json", str(tmp_path / "new" / "deeper" / "s.json")]) == 1
+    line = _one_line_error(capsys.readouterr().err)
+    assert "stage '--json output' failed: OSError: [Errno 28] No space left on device" in line, line
+    assert not (tmp_path / "new").exists()
+
+
 STAGE_FAILURES = {
     "FE non-convergence": (NonConvergenceError("no equilibrium after 8 bisections", step=3, load_factor=0.5,
                                                attempted_load_factor=0.51, residual=1.0, iterations=30),
@@ -338,6 +425,47 @@ def test_real_entry_point(tmp_path, argv, status, fragment):
     proc = subprocess.run(_entry_point() + argv, capture_output=True, text=True, timeout=120)
     assert proc.returncode == status
     assert fragment in _one_line_error(proc.stderr)
+
+
+# stdout that cannot take the output: id -> (argv, stdout, exit status, stderr)
+STDOUT_FAILURES = {
+    "model check > /dev/full": (["model", "check"], "full", 1,
+                                "flexwing: error: cannot write the output to stdout: No space left on device"),
+    "--help > /dev/full": (["--help"], "full", 1, "flexwing: error: cannot write the output to stdout: No space left"),
+    "modes --json | a reader that has gone (head -1)": (["modes", "--json"], "closed pipe", 141, ""),
+}
+
+
+@pytest.mark.parametrize("argv, stdout, status, message", STDOUT_FAILURES.values(), ids=STDOUT_FAILURES.keys())
+def test_stdout_full_or_closed(argv, stdout, status, message):
+    """A full stdout: one line on stderr, exit 1; a pipe closed by its reader: quiet, exit 141
+    (128 + SIGPIPE, as a Unix tool killed by it)."""
+    if stdout == "full":
+        if not Path("/dev/full").exists():
+            pytest.skip("no /dev/full here")
+        with open("/dev/full", "w") as full:
+            proc = subprocess.run(_entry_point() + argv, stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+        err = proc.stderr
+    else:
+        proc = subprocess.Popen(_entry_point() + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        proc.stdout.close()  # the reader goes before the command writes
+        err = proc.stderr.read()
+        proc.wait(timeout=120)
+    assert proc.returncode == status, err
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+    assert (err.strip() == "") if not message else (message in _one_line_error(err)), err
+
+
+def test_json_to_stdout_on_a_pipe(tmp_path):
+    """--json /dev/stdout with stdout a pipe (a link to no file, "pipe:[...]"): written in place."""
+    import json
+
+    (tmp_path / "s.toml").write_text(LIN)
+    proc = subprocess.run(_entry_point() + ["stability", str(tmp_path / "s.toml"), "--json", "/dev/stdout"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    result, _ = json.JSONDecoder().raw_decode(proc.stdout)
+    assert result["cases"]["linear_elastic"]["critical_speed_m_s"] > 0
 
 
 def test_ctrl_c_during_identification_exit_130_and_no_partial_output(tmp_path):

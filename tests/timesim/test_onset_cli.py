@@ -17,7 +17,7 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize("argv, says", [
     (["onset", str(REPO / "scenarios" / "goland_preload.toml")], "preload scenario"),
     (["onset", str(REPO / "simulator" / "model" / "data" / "goland_wing.toml")], "cantilever wing"),
-    (["onset", "--json", "/nonexistent/folder/onset.json"], "--json: the folder"),
+    (["onset", "--json", "/dev/null/onset.json"], "--json: the folder /dev/null cannot be created"),
     (["onset", "--plots", " "], "--plots: the plot folder must be named"),
     (["onset", "no_such_scenario.toml"], "no_such_scenario.toml"),
 ])
