@@ -19,7 +19,8 @@ and the basis can carry from what the training loads miss.  ``--oracle-case NAME
 [--oracle-weight K]`` refits with K copies of one held-out load's FE states ("weighted_oracle":
 that case's twist error per level and the others' worst): whether the form carries the case at
 any weight.  ``--conservative`` measures the
-conservative (strain-energy) ROM of :mod:`simulator.rom.energy` instead of the regression ROM.
+conservative (strain-energy) ROM of :mod:`simulator.rom.energy` instead of the regression ROM
+(``--energy-form strain2``: its bounded second-order strain form, :mod:`simulator.rom.energy_sos`).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from simulator.rom.identify import IdentificationSettings, fit_rom, identify_rom, solve_training_states
-from simulator.rom.settings import conservative_settings
+from simulator.rom.settings import EnergyForm, conservative_settings
 from simulator.rom.model import RomNonConvergenceError
 from simulator.rom.validation import compare_static, compare_tangent_frequencies, scale_to_tip_deflection
 from simulator.structure.assembly import Constraints
@@ -294,7 +295,12 @@ def main(argv=None) -> int:
     ap.add_argument("--conservative", action="store_true",
                     help="identify the conservative (strain-energy) ROM, IdentificationSettings("
                          "conservative=True), instead of the regression of Eq. 6")
+    ap.add_argument("--energy-form", choices=[f.value for f in EnergyForm], default=None,
+                    help="with --conservative: the strain energy's form (IdentificationSettings."
+                         "energy_form; default polynomial)")
     args = ap.parse_args(argv)
+    if args.energy_form and not args.conservative:
+        ap.error("--energy-form needs --conservative")
     if args.seeds < 0:
         ap.error(f"--seeds must be >= 0, got {args.seeds}")
     if args.oracle_weight < 1:
@@ -307,7 +313,8 @@ def main(argv=None) -> int:
         mesh, fixed, chord, aero_load = flying_wing(args.model or None)
         wing = f"right wing of {args.model or 'the built-in model'} (vortex-lattice test loads)"
     # the conservative ROM with the test loads and envelope its design was measured on
-    settings = conservative_settings() if args.conservative else IdentificationSettings()
+    settings = (conservative_settings(energy_form=EnergyForm(args.energy_form or "polynomial"))
+                if args.conservative else IdentificationSettings())
     res = run_benchmark(mesh, fixed, chord, aero_load=aero_load, settings=settings)
     if args.oracle or args.oracle_case:
         ident = identify_rom(mesh, fixed, aero_load, settings)

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Callable
 
 import numpy as np
 import scipy.linalg
@@ -144,31 +145,35 @@ class EnergyFit:
     n_samples: int
 
 
-def fit_strain_energy(
-    q: np.ndarray,
-    residual_force: np.ndarray,
-    stiffness: np.ndarray,
-    *,
-    include: np.ndarray | None = None,
-    equations: np.ndarray | list[int] | None = None,
-    sample_weights: np.ndarray | None = None,
-    equation_weights: np.ndarray | None = None,
-    tikhonov: float = 1e-7,
-) -> EnergyFit:
-    """Energy coefficients whose gradient best matches the samples' nonlinear modal force.
+@dataclass(frozen=True)
+class EnergyDesign:
+    """The weighted least-squares problem of an energy fit, in the scaled coordinates x = q / scale.
 
-    q              : (k, n)   modal coordinates of the samples
-    residual_force : (k, n)   F_k - E1 q_k (generalised forces)
-    stiffness      : (n, n)   E1; equation i is weighted by 1 / sqrt(E1_ii) (energy norm)
-    include        : (n_cubic + n_quartic,) bool energy monomials identified (default all)
-    equations      : equations fitted (default all); the others still get the gradient terms of
-                     the identified monomials, so ``include`` must leave their coordinates out
-                     if their equations are to stay linear
-    sample_weights : (k,) optional extra weight of each sample
-    equation_weights : (n,) weight of each equation (default 1 / sqrt(E1_ii))
-    tikhonov       : ridge parameter relative to the largest singular value of the scaled
-                     design matrix (coordinates scaled by their largest sample amplitude)
+    normal, rhs : (n_inc, n_inc), (n_inc,)  normal equations A^T A, A^T b over the identified
+                  energy monomials (of x; the columns of ``include``)
+    b2          : (n,) sum of the squared weighted right-hand side of each equation (0 if not fitted)
+    scale       : (n,)  the coordinates' largest sample amplitude (1 where zero)
+    include     : (n_cubic + n_quartic,) bool
+    equations   : (n_eq,) int  the fitted equations
+    block       : i -> (A_i (k, n_inc), b_i (k,)), the weighted rows of equation i
+    n_samples   : k
     """
+
+    normal: np.ndarray
+    rhs: np.ndarray
+    b2: np.ndarray
+    scale: np.ndarray
+    include: np.ndarray
+    equations: np.ndarray
+    block: object
+    n_samples: int
+
+
+def energy_design(q: np.ndarray, residual_force: np.ndarray, stiffness: np.ndarray, *,
+                  include: np.ndarray | None = None, equations: np.ndarray | list[int] | None = None,
+                  sample_weights: np.ndarray | None = None,
+                  equation_weights: np.ndarray | None = None) -> EnergyDesign:
+    """The normal equations of :func:`fit_strain_energy` (arguments as there)."""
     Q = np.atleast_2d(np.asarray(q, float))
     B = np.atleast_2d(np.asarray(residual_force, float))
     k, n = Q.shape
@@ -194,31 +199,74 @@ def fit_strain_energy(
 
     N = np.zeros((G.shape[1], G.shape[1]))
     rhs = np.zeros(G.shape[1])
+    b2 = np.zeros(n)
     for i in eqs:  # normal equations accumulated per equation (the stacked matrix is large)
         Ai, bi = block(i)
         N += Ai.T @ Ai
         rhs += Ai.T @ bi
-    evals = np.linalg.eigvalsh(N)
+        b2[i] = float(bi @ bi)
+    return EnergyDesign(N, rhs, b2, scale, include, eqs, block, k)
+
+
+def ridge(design: EnergyDesign, tikhonov: float) -> tuple[np.ndarray, float, float]:
+    """(normal matrix with the ridge tikhonov^2 s_max^2 I added, s_max^2, s_min^2) of ``design``."""
+    evals = np.linalg.eigvalsh(design.normal)
     smax2 = max(float(evals[-1]), np.finfo(float).tiny)
-    x = scipy.linalg.solve(N + (tikhonov**2) * smax2 * np.eye(N.shape[0]), rhs, assume_a="pos")
+    return design.normal + (tikhonov**2) * smax2 * np.eye(len(design.rhs)), smax2, float(evals[0])
+
+
+def energy_fit(design: EnergyDesign, x: np.ndarray, smax2: float, smin2: float) -> EnergyFit:
+    """The EnergyFit of the scaled coefficients x (n_inc,) of the identified monomials."""
+    n = len(design.scale)
     per_eq = np.full(n, np.nan)
-    total_r = total_b = 0.0
-    for i in eqs:
-        Ai, bi = block(i)
-        r2, b2 = float(np.sum((Ai @ x - bi) ** 2)), float(np.sum(bi**2))
-        total_r, total_b = total_r + r2, total_b + b2
-        per_eq[i] = np.sqrt(r2 / b2) if b2 > 0 else np.nan
-    energy = np.zeros(n_e)
-    energy[include] = x / energy_monomials(scale[None, :])[0][include]
+    total_r = 0.0
+    for i in design.equations:
+        Ai, bi = design.block(i)
+        r2 = float(np.sum((Ai @ x - bi) ** 2))
+        total_r += r2
+        per_eq[i] = np.sqrt(r2 / design.b2[i]) if design.b2[i] > 0 else np.nan
+    energy = np.zeros(len(design.include))
+    energy[design.include] = x / energy_monomials(design.scale[None, :])[0][design.include]
     E2, E3 = force_coefficients(energy, n)
-    smin2 = float(evals[0])
     return EnergyFit(
         energy=energy, E2=E2, E3=E3,
-        relative_residual=float(np.sqrt(total_r / max(total_b, np.finfo(float).tiny))),
+        relative_residual=float(np.sqrt(total_r / max(float(design.b2.sum()), np.finfo(float).tiny))),
         equation_residual=per_eq,
         condition_number=float(np.sqrt(smax2 / smin2)) if smin2 > 0 else float("inf"),
-        n_unknowns=int(np.count_nonzero(include)), n_samples=k,
+        n_unknowns=int(np.count_nonzero(design.include)), n_samples=design.n_samples,
     )
+
+
+def fit_strain_energy(
+    q: np.ndarray,
+    residual_force: np.ndarray,
+    stiffness: np.ndarray,
+    *,
+    include: np.ndarray | None = None,
+    equations: np.ndarray | list[int] | None = None,
+    sample_weights: np.ndarray | None = None,
+    equation_weights: np.ndarray | None = None,
+    tikhonov: float = 1e-7,
+) -> EnergyFit:
+    """Energy coefficients whose gradient best matches the samples' nonlinear modal force.
+
+    q              : (k, n)   modal coordinates of the samples
+    residual_force : (k, n)   F_k - E1 q_k (generalised forces)
+    stiffness      : (n, n)   E1; equation i is weighted by 1 / sqrt(E1_ii) (energy norm)
+    include        : (n_cubic + n_quartic,) bool energy monomials identified (default all)
+    equations      : equations fitted (default all); the others still get the gradient terms of
+                     the identified monomials, so ``include`` must leave their coordinates out
+                     if their equations are to stay linear
+    sample_weights : (k,) optional extra weight of each sample
+    equation_weights : (n,) weight of each equation (default 1 / sqrt(E1_ii))
+    tikhonov       : ridge parameter relative to the largest singular value of the scaled
+                     design matrix (coordinates scaled by their largest sample amplitude)
+    """
+    design = energy_design(q, residual_force, stiffness, include=include, equations=equations,
+                           sample_weights=sample_weights, equation_weights=equation_weights)
+    N, smax2, smin2 = ridge(design, tikhonov)
+    x = scipy.linalg.solve(N, design.rhs, assume_a="pos")
+    return energy_fit(design, x, smax2, smin2)
 
 
 def strain_energy_value(E1: np.ndarray, energy: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -229,13 +277,17 @@ def strain_energy_value(E1: np.ndarray, energy: np.ndarray, q: np.ndarray) -> np
 
 
 def fit_energy_regression(q: np.ndarray, modal_force: np.ndarray, stiffness: np.ndarray,
-                          linear_only: list[int], relative: bool, tikhonov: float) -> RegressionResult:
+                          linear_only: list[int], relative: bool, tikhonov: float,
+                          fit: Callable[..., EnergyFit] | None = None) -> RegressionResult:
     """The conservative identification of :func:`simulator.rom.identify.fit_rom`: the energy
     fitted to the equations of every coordinate not in ``linear_only``, reported as a
     RegressionResult (E2, E3, the fit's residual and condition number).
 
     q : (k, n) states;  modal_force : (k, n) their modal loads F_k;  stiffness : E1 (n, n).
     relative : weight each sample by 1 / sqrt(sum_i F_i^2 / E1_ii) (its load's energy norm)
+    fit      : the fit, with the arguments of :func:`fit_strain_energy` (default: that one, the
+               general polynomial; :func:`simulator.rom.energy_sos.fit_strain2` for the
+               second-order strain form)
     """
     Q = np.asarray(q, float)
     F = np.asarray(modal_force, float)
@@ -247,8 +299,8 @@ def fit_energy_regression(q: np.ndarray, modal_force: np.ndarray, stiffness: np.
     if relative:
         norm = np.sqrt(np.sum(F[:, fitted] ** 2 / np.abs(np.diag(E1))[fitted], axis=1))
         weights = 1.0 / np.maximum(norm, 1e-12 * max(float(norm.max()), 1e-300))
-    fit = fit_strain_energy(Q, F - Q @ E1.T, E1, include=energy_monomial_mask(n, [], others),
-                            equations=fitted, sample_weights=weights, tikhonov=tikhonov)
+    fit = (fit or fit_strain_energy)(Q, F - Q @ E1.T, E1, include=energy_monomial_mask(n, [], others),
+                                     equations=fitted, sample_weights=weights, tikhonov=tikhonov)
     scale = np.max(np.abs(Q), axis=0)
     return RegressionResult(
         E2=fit.E2, E3=fit.E3, scale=np.where(scale > 0, scale, 1.0),

@@ -59,6 +59,7 @@ from simulator.structure.statics import (
 from .basis import RomBasis, build_basis, node_frames, spanwise_fields_from_solutions
 from .condensation import condensation_loads, conjugate_modal_forces, stiffness_projector
 from .energy import fit_energy_regression
+from .energy_sos import fit_strain2
 from .envelope import training_envelope
 from .io import model_hash
 from .model import ROM_VERSION, NonlinearROM, RomMetadata
@@ -69,6 +70,7 @@ from .rotations import state_coordinates
 from .settings import (  # noqa: F401  (re-exported: the settings live with the identification's API)
     AeroLoad,
     Coupling,
+    EnergyForm,
     IdentificationSettings,
     LoadFamily,
     RotationRecovery,
@@ -261,7 +263,8 @@ def fit_rom(
         Fm = conjugate_modal_forces(kin, Q, data.nodal_load)
         reg = fit_energy_regression(Q, Fm, E1, static_idx,
                                     settings.sample_weighting is SampleWeighting.RELATIVE,
-                                    settings.tikhonov)
+                                    settings.tikhonov,
+                                    fit_strain2 if settings.energy_form is EnergyForm.STRAIN2 else None)
     elif settings.spanwise_coupling is Coupling.SLAVED and span_idx:
         t = monomial_tables(basis.n)
         mask = monomial_mask(basis.n, span_idx + static_idx)

@@ -58,6 +58,13 @@ class LoadFamily(Enum):
     AERO = "aero"  # Eq. 7: the aerodynamic loads of mode-shape combinations, plus perturbations
 
 
+class EnergyForm(Enum):
+    """Form of the conservative ROM's strain energy (:mod:`simulator.rom.energy`)."""
+
+    POLYNOMIAL = "polynomial"  # free cubic and quartic coefficients
+    STRAIN2 = "strain2"  # second-order strain form, bounded below (:mod:`simulator.rom.energy_sos`)
+
+
 _ENUM_FIELDS = {
     "mode_set": tuple(LinearModeSet),
     "static_coupling": (Coupling.FULL, Coupling.LINEAR, Coupling.RESIDUAL),
@@ -67,6 +74,7 @@ _ENUM_FIELDS = {
     "sample_weighting": tuple(SampleWeighting),
     "rotation_recovery": tuple(RotationRecovery),
     "load_family": tuple(LoadFamily),
+    "energy_form": tuple(EnergyForm),
 }
 
 
@@ -119,6 +127,10 @@ class IdentificationSettings:
                                  so the basis has no spanwise modes and the foreshortening is
                                  recovered by the expansion X2, X3.  Designed and measured with
                                  :func:`conservative_settings`
+    energy_form                : with ``conservative``: "polynomial" (default: free cubic and quartic
+                                 coefficients) or "strain2" (1/2 e^T E1 e + 1/2 |R m2|^2 with the
+                                 strains e = q + C m2(q) correct to second order: bounded below by
+                                 construction, :mod:`simulator.rom.energy_sos`)
     condensation_sign_flip     : share of the condensation amplitudes lambda_j (other than the
                                  first flap mode's) given the opposite sign
     condensation_scale         : factor on the condensation amplitudes lambda (default 0.6)
@@ -206,6 +218,7 @@ class IdentificationSettings:
     expansion: bool = False
     rotation_recovery: RotationRecovery = RotationRecovery.INEXTENSIBLE
     conservative: bool = False
+    energy_form: EnergyForm = EnergyForm.POLYNOMIAL
     condensation_sign_flip: float = 0.5
     condensation_scale: float = 0.6
     seed: int = 0
@@ -226,6 +239,9 @@ class IdentificationSettings:
         if not 0.0 <= self.condensation_sign_flip <= 1.0:
             raise ValueError("IdentificationSettings.condensation_sign_flip must be in [0, 1]; "
                              f"got {self.condensation_sign_flip!r}")
+        if self.energy_form is not EnergyForm.POLYNOMIAL and not self.conservative:
+            raise ValueError("IdentificationSettings.energy_form applies to the conservative ROM only "
+                             "(conservative=True)")
         if not self.condensation_scale > 0.0:
             raise ValueError("IdentificationSettings.condensation_scale must be > 0; "
                              f"got {self.condensation_scale!r}")

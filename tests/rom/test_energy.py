@@ -156,21 +156,41 @@ def tapered_conservative():
     condensation design was measured: with the generic loads its static solve meets a spurious
     limit point at 10 % of the span): ``conservative_settings`` with the 15 deg twist envelope."""
     from simulator.rom.identify import identify_rom
-    from simulator.rom.settings import conservative_settings
 
     from .strip_aero import strip_theory_load
     from .wings import tapered_wing
 
     w = tapered_wing()
-    return w, identify_rom(w.mesh, w.fixed, strip_theory_load(w.mesh, w.chord),
-                           conservative_settings(envelope_twist=math.radians(15.0)))
+    return w, identify_rom(w.mesh, w.fixed, strip_theory_load(w.mesh, w.chord), _tapered_settings())
 
 
-def test_identified_rom_is_conservative(tapered_conservative):
+def _tapered_settings(**changes):
+    from simulator.rom.settings import conservative_settings
+
+    return conservative_settings(envelope_twist=math.radians(15.0), **changes)
+
+
+@pytest.fixture(scope="module")
+def tapered_strain2(tapered_conservative):
+    """(wing, Identification) of the same FE states refitted with the second-order strain form
+    of the energy (``energy_form="strain2"``, simulator.rom.energy_sos)."""
+    import dataclasses
+
+    from simulator.rom.identify import fit_rom
+    from simulator.rom.settings import EnergyForm
+
+    w, ident = tapered_conservative
+    rom, basis, reg, data = fit_rom(w.mesh, w.fixed, ident.data, _tapered_settings(energy_form=EnergyForm.STRAIN2))
+    return w, dataclasses.replace(ident, rom=rom, basis=basis, regression=reg, data=data)
+
+
+@pytest.mark.parametrize("form", ["tapered_conservative", "tapered_strain2"])
+def test_identified_rom_is_conservative(form, request):
     """The identified ROM says it is conservative; about training states its tangent is
     symmetric to rounding, the energy's finite-difference gradient is the internal force, and
-    the work around closed loops through the training states is zero to rounding."""
-    _, ident = tapered_conservative
+    the work around closed loops through the training states is zero to rounding (with either
+    energy form)."""
+    _, ident = request.getfixturevalue(form)
     rom = ident.rom
     assert rom.is_conservative
     Q = ident.data.q
@@ -236,10 +256,11 @@ def _held_out_errors(w, rom, names, fraction):
 ORIGINAL = ("elliptic lift + tip force", "uniform lift + tip force")
 
 
-def test_held_out_tip_deflection_at_10_percent_within_2_percent(tapered_conservative):
+@pytest.mark.parametrize("form", ["tapered_conservative", "tapered_strain2"])
+def test_held_out_tip_deflection_at_10_percent_within_2_percent(form, request):
     """Reference: the FE static solution under the same follower loads (two held-out validation
     loads scaled by the FE to 10 % tip deflection).  Specification 2 % on the tip deflection."""
-    w, ident = tapered_conservative
+    w, ident = request.getfixturevalue(form)
     for name, c in _held_out_errors(w, ident.rom, ORIGINAL, 0.1).items():
         assert c.rel_error[0] < 0.02, (name, np.round(100 * c.rel_error, 2))
 
