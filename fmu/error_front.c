@@ -14,6 +14,11 @@
  *     and, whatever the host asked, every message of status fmi2Error or fmi2Fatal.
  * With the environment variable FLEXWING_FMU_ERRORS=log when an instance is made, that instance
  * keeps pythonfmu's statuses (the error only logged: for hosts that cannot take fmi2Error).
+ * The slave, when it is made (fmi2Instantiate, fmi2Reset), hands the front the buffer of its
+ * outputs (flexwing_front_attach: the buffer's address, the outputs' value references and their
+ * positions in it); an fmi2GetReal of outputs only is then answered from the buffer, without a
+ * call into Python (the values the slave's get_real would return: it writes the buffer in place
+ * whenever its outputs change).  Any other fmi2GetReal goes through.
  * Everything else goes straight through.  The declarations are those of the FMI 2.0 standard
  * (fmi2TypesPlatform.h, fmi2FunctionTypes.h), written out here for this file alone.
  */
@@ -69,7 +74,13 @@ typedef struct {
     char **categories;
     fmi2Status worst;
     int upgrade;
+    const fmi2Real *outputs;       /* the slave's output buffer, or NULL */
+    fmi2ValueReference top;        /* the largest output value reference */
+    int *position;                 /* (top + 1): value reference -> position in outputs, or -1 */
 } Front;
+
+/* The instance whose slave is being made on this thread (inside fmi2Instantiate, fmi2Reset). */
+static __thread Front *making;
 
 static void *inner_library;
 
@@ -144,6 +155,37 @@ static fmi2Status settle(Front *f, fmi2Status status)
     return (f->upgrade && f->worst >= fmi2Error && status <= fmi2Warning) ? fmi2Error : status;
 }
 
+static void detach(Front *f)
+{
+    free(f->position);
+    f->position = NULL;
+    f->outputs = NULL;
+    f->top = 0;
+}
+
+/* Called by the slave being made: 1 when the buffer is taken, 0 when not (no instance is being
+ * made on this thread, or the references are out of bounds). */
+EXPORT int flexwing_front_attach(const fmi2Real *outputs, size_t n, const fmi2ValueReference vr[],
+                                 const unsigned int position[])
+{
+    Front *f = making;
+    if (f == NULL || outputs == NULL || n == 0 || vr == NULL || position == NULL) return 0;
+    fmi2ValueReference top = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (position[i] >= n || vr[i] > (1u << 20)) return 0;
+        if (vr[i] > top) top = vr[i];
+    }
+    int *map = malloc(((size_t)top + 1) * sizeof(int));
+    if (map == NULL) return 0;
+    for (size_t k = 0; k <= top; k++) map[k] = -1;
+    for (size_t i = 0; i < n; i++) map[vr[i]] = (int)position[i];
+    detach(f);
+    f->position = map;
+    f->top = top;
+    f->outputs = outputs;
+    return 1;
+}
+
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 
@@ -172,8 +214,11 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
     f->worst = fmi2OK;
     const char *mode = getenv("FLEXWING_FMU_ERRORS");
     f->upgrade = !(mode != NULL && strcmp(mode, "log") == 0);
+    making = f;
     f->inner = instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &f->relay, visible, 1);
+    making = NULL;
     if (f->inner == NULL) {
+        detach(f);
         free(f);
         return NULL;
     }
@@ -187,6 +232,7 @@ EXPORT void fmi2FreeInstance(fmi2Component c)
     Front *f = (Front *)c;
     if (f == NULL) return;
     FreeInstanceFn free_instance = (FreeInstanceFn)inner_symbol("fmi2FreeInstance");
+    detach(f);                     /* the buffer goes with the slave */
     if (free_instance != NULL) free_instance(f->inner);
     forget_categories(f);
     free(f);
@@ -214,6 +260,45 @@ EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, si
     return fmi2OK;
 }
 
+/* The inner function `name` into the local inner_call (a fmi2Error return when missing). */
+#define INNER(name)                                                         \
+    static name##Fn inner_call;                                             \
+    if (inner_call == NULL) inner_call = (name##Fn)inner_symbol(#name);     \
+    if (inner_call == NULL) return fmi2Error
+
+typedef fmi2Status (*fmi2ResetFn)(fmi2Component);
+
+/* pythonfmu makes a new slave at a reset: the old buffer goes, the new slave attaches its own. */
+EXPORT fmi2Status fmi2Reset(fmi2Component c)
+{
+    Front *f = (Front *)c;
+    if (f == NULL) return fmi2Error;
+    INNER(fmi2Reset);
+    detach(f);
+    f->worst = fmi2OK;
+    making = f;
+    fmi2Status status = inner_call(f->inner);
+    making = NULL;
+    return settle(f, status);
+}
+
+typedef fmi2Status (*fmi2GetRealFn)(fmi2Component, const fmi2ValueReference[], size_t, fmi2Real[]);
+
+EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    Front *f = (Front *)c;
+    if (f == NULL) return fmi2Error;
+    if (f->outputs != NULL && (vr != NULL || nvr == 0) && (value != NULL || nvr == 0)) {
+        size_t i = 0;
+        for (; i < nvr && vr[i] <= f->top && f->position[vr[i]] >= 0; i++)
+            value[i] = f->outputs[f->position[vr[i]]];
+        if (i == nvr) return fmi2OK;
+    }
+    INNER(fmi2GetReal);
+    f->worst = fmi2OK;
+    return settle(f, inner_call(f->inner, vr, nvr, value));
+}
+
 /* The remaining functions go through: FORWARD(name, (parameter list), (argument list)). */
 #define FORWARD(name, params, args)                                         \
     typedef fmi2Status(*name##Fn) params;                                   \
@@ -221,9 +306,7 @@ EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, si
     {                                                                       \
         Front *f = (Front *)c;                                              \
         if (f == NULL) return fmi2Error;                                    \
-        static name##Fn inner_call;                                         \
-        if (inner_call == NULL) inner_call = (name##Fn)inner_symbol(#name); \
-        if (inner_call == NULL) return fmi2Error;                           \
+        INNER(name);                                                        \
         fmi2Component c_inner = f->inner;                                   \
         f->worst = fmi2OK;                                                  \
         return settle(f, inner_call args);                                  \
@@ -235,9 +318,6 @@ FORWARD(fmi2SetupExperiment, (fmi2Component c, fmi2Boolean toleranceDefined, fmi
 FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (c_inner))
 FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (c_inner))
 FORWARD(fmi2Terminate, (fmi2Component c), (c_inner))
-FORWARD(fmi2Reset, (fmi2Component c), (c_inner))
-FORWARD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]),
-        (c_inner, vr, nvr, value))
 FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]),
         (c_inner, vr, nvr, value))
 FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]),

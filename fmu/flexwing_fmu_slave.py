@@ -32,6 +32,7 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.enums import Fmi2Status
 
@@ -72,6 +73,33 @@ def _between_altitudes(lower, upper, t: float):
     return [dataclasses.replace(blend(a, b), speed=a.speed) for a, b in zip(lower, upper)]
 
 
+_DL = []
+
+
+def _dl():
+    """(dlopen, dlsym, dlclose, the front's attach function type) through ctypes, found once;
+    None where the C library has no RTLD_NOLOAD (not Linux) or no dlopen."""
+    if not _DL:
+        import ctypes
+        import ctypes.util
+        import os
+
+        try:
+            if not hasattr(os, "RTLD_NOLOAD"):
+                raise OSError("no RTLD_NOLOAD")
+            lib = ctypes.CDLL(ctypes.util.find_library("dl") or None)
+            dlopen, dlsym, dlclose = lib.dlopen, lib.dlsym, lib.dlclose
+            dlopen.restype, dlopen.argtypes = ctypes.c_void_p, (ctypes.c_char_p, ctypes.c_int)
+            dlsym.restype, dlsym.argtypes = ctypes.c_void_p, (ctypes.c_void_p, ctypes.c_char_p)
+            dlclose.argtypes = (ctypes.c_void_p,)
+            attach = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_size_t,
+                                      ctypes.POINTER(ctypes.c_uint), ctypes.POINTER(ctypes.c_uint))
+            _DL.append((dlopen, dlsym, dlclose, attach))
+        except (OSError, AttributeError):
+            _DL.append(None)
+    return _DL[0]
+
+
 class FlexWing(Fmi2Slave):
     """Aeroelastic flight model of the flexible flying wing about a trim."""
 
@@ -100,7 +128,9 @@ class FlexWing(Fmi2Slave):
         self.elevon = self.thrust = self.gust_velocity = 0.0
         self.trim_elevon = self.trim_thrust = self.trim_alpha = 0.0
         self._names = list(cfg["outputs"]["names"])
-        self._y = [0.0] * len(self._names)
+        # the outputs of the last step, written in place (never rebound: on Linux the FMU's
+        # library reads fmi2GetReal of outputs straight from this buffer, see _attach_front)
+        self._y = np.zeros(len(self._names))
         self._sim = None
         for name, unit, desc in _PARAMETERS:
             self.register_variable(Real(name, causality=Fmi2Causality.parameter,
@@ -129,6 +159,36 @@ class FlexWing(Fmi2Slave):
             self.register_variable(var)
             self._output_index[var.value_reference] = i
         self._take = None
+        self._attach_front()
+
+    def _attach_front(self) -> bool:
+        """Hand the outputs' buffer to the FMU's library when it is the front of
+        ``fmu/error_front.c`` (Linux) making this instance: fmi2GetReal of output variables is then
+        answered from the buffer without a call into Python (the values are those get_real would
+        return).  Elsewhere (pythonfmu's binary alone, the slave run directly) nothing changes.
+        The library is looked up among those the host has loaded (RTLD_NOLOAD) and released
+        again, so that the host's unloading of the FMU still unloads it."""
+        import ctypes
+        import os
+
+        dl = _dl()
+        if not self.resources or dl is None:
+            return False
+        dlopen, dlsym, dlclose, attach_type = dl
+        vrs = list(self._output_index)
+        refs = (ctypes.c_uint * len(vrs))(*vrs)
+        pos = (ctypes.c_uint * len(vrs))(*(self._output_index[vr] for vr in vrs))
+        for lib in sorted((Path(self.resources).parent / "binaries" / "linux64").glob("*.so")):
+            handle = dlopen(os.fsencode(lib), os.RTLD_NOLOAD | os.RTLD_LAZY)
+            if not handle:
+                continue
+            try:
+                address = dlsym(handle, b"flexwing_front_attach")
+                if address:
+                    return bool(attach_type(address)(self._y.ctypes.data, len(vrs), refs, pos))
+            finally:
+                dlclose(handle)
+        return False
 
     # -- parameters -> model ---------------------------------------------------------------
     def _fail(self, message: str):
@@ -158,8 +218,6 @@ class FlexWing(Fmi2Slave):
         return _between_altitudes(at(max(below)), at(min(above)), (h - max(below)) / (min(above) - max(below)))
 
     def _build(self):
-        import numpy as np
-
         from simulator.timesim.model import interpolate_data, time_model
 
         for name in ("airspeed", "trim_altitude", "initial_pitch_rate", "initial_q1_rate"):
@@ -184,8 +242,6 @@ class FlexWing(Fmi2Slave):
         return model, x0
 
     def _update_outputs(self):
-        import numpy as np
-
         if self._take is None:
             # positions of the FMU's outputs among the model's (an elastic output the case
             # does not have reads the appended zero); None when they are the model's, in order
@@ -195,10 +251,10 @@ class FlexWing(Fmi2Slave):
             self._take = False if list(names) == self._names else take
             self._padded = np.zeros(len(names) + 1)
         if self._take is False:
-            self._y = self._sim.outputs().tolist()
+            np.copyto(self._y, self._sim.outputs())
             return
         self._padded[:-1] = self._sim.outputs()
-        self._y = self._padded[self._take].tolist()
+        np.take(self._padded, self._take, out=self._y)
 
     def get_real(self, vrs):
         """The values of ``vrs``; the outputs straight from the last step's list (the host reads
@@ -212,7 +268,7 @@ class FlexWing(Fmi2Slave):
             plan = [self._output_index[vr] for vr in key]
             # all the outputs in their order (None): the list itself
             self._read_plans[key] = plan = None if plan == list(range(len(self._names))) else plan
-        y = self._y
+        y = self._y.tolist()
         return y if plan is None else [y[i] for i in plan]
 
     # -- FMI ---------------------------------------------------------------------------------
@@ -223,7 +279,7 @@ class FlexWing(Fmi2Slave):
         """Mark the instance failed (module docstring): log ``message``, outputs NaN; False."""
         self._failure = message
         self._sim = None
-        self._y = [math.nan] * len(self._names)
+        self._y[:] = math.nan
         self.log(message, Fmi2Status.error)
         return False
 
@@ -277,7 +333,7 @@ class FlexWing(Fmi2Slave):
 
     def _get_fmu_state(self):
         state = super()._get_fmu_state()
-        state["_outputs"] = list(self._y)
+        state["_outputs"] = self._y.tolist()
         state["_simulation"] = None if self._sim is None else self._sim.snapshot()
         state["_failure"] = self._failure
         return state
@@ -287,6 +343,6 @@ class FlexWing(Fmi2Slave):
         outputs = state.pop("_outputs")
         snap = state.pop("_simulation")
         super()._set_fmu_state(state)
-        self._y = list(outputs)
+        self._y[:] = outputs
         if snap is not None and self._sim is not None:
             self._sim.restore(snap)
