@@ -12,7 +12,7 @@ stderr, ``flexwing: error: ...``, and no traceback:
 * exit status 130: interrupted (Ctrl-C);
 * a stdout that cannot take the output: exit status 1 and one line when it is full (a disk,
   ``/dev/full``); exit status 141 (128 + SIGPIPE, a Unix tool's) and nothing when its reader
-  has closed it (``| head -1``).
+  has closed it (``| head -1``), also under ``--json /dev/stdout``.
 
 Outputs are written atomically, and a failed run removes the output folders it created while
 they are empty: nothing half-written is left behind.  The study commands (``stability``,
@@ -37,16 +37,49 @@ EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141
+DEFAULT_WING_MODES = 10  # modes --n-wing-modes
+
+
+# a negative number, as a value: -1, -2.5, -.5, -1e9, -inf, -nan
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse with its errors as one line (UsageError) instead of usage text and exit, and
-    -1e3, -inf, -nan taken as negative numbers (values, then refused by their range) rather
-    than options."""
+    ``--option -1e3`` (-inf, -nan, ...) of an option taking one value read as that value (then
+    refused by its range) rather than as an unknown option: the pair is passed on as
+    ``--option=-1e3`` (:meth:`_negative_values`)."""
 
     def __init__(self, *args, **kwargs):
+        self._single_valued: set[str] = set()  # before argparse adds --help through add_argument
         super().__init__(*args, **kwargs)
-        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.I)
+
+    def add_argument(self, *args, **kwargs):
+        action = super().add_argument(*args, **kwargs)
+        if action.option_strings and action.nargs in (None, "?", 1):
+            self._single_valued.update(action.option_strings)
+        return action
+
+    def parse_known_args(self, args=None, namespace=None):
+        """Also called by argparse for a subcommand's arguments, on its own parser."""
+        args = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args(self._negative_values(args), namespace)
+
+    def _negative_values(self, args: list[str]) -> list[str]:
+        """``--option VALUE`` as ``--option=VALUE`` where the option is this parser's, takes one
+        value and VALUE is a negative number (argparse would take ``-1e3`` for an option)."""
+        out: list[str] = []
+        i = 0
+        while i < len(args):
+            if args[i] == "--":
+                return out + args[i:]
+            if args[i] in self._single_valued and i + 1 < len(args) and NEGATIVE_NUMBER.match(args[i + 1]):
+                out.append(f"{args[i]}={args[i + 1]}")
+                i += 2
+            else:
+                out.append(args[i])
+                i += 1
+        return out
 
     def error(self, message: str):
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
@@ -158,17 +191,22 @@ def cmd_modes(args: argparse.Namespace) -> int:
     from simulator.run import check_chain
 
     model = load_model(args.model)
+    if model.is_cantilever and args.n_wing_modes is not None:
+        raise UsageError(f"--n-wing-modes: {model.source} is a cantilever wing, which has no CMS model for the "
+                         "option to set (it sets the modes per wing of a free aircraft's CMS frequencies); the "
+                         "clamped wing's frequencies are --n-clamped's")
+    n_wing_modes = DEFAULT_WING_MODES if args.n_wing_modes is None else args.n_wing_modes
     check_chain(model)  # what model check refuses, modes refuses too
     stick = build_stick_model(model)
     counts = {"--n-free": (args.n_free, "free"), "--n-clamped": (args.n_clamped, "clamped")}
     if not model.is_cantilever:
-        counts["--n-wing-modes"] = (args.n_wing_modes, "clamped")
+        counts["--n-wing-modes"] = (n_wing_modes, "clamped")
     _check_counts(model, stick, counts)
     with stage("natural frequencies"):
         result = aircraft_frequencies(model, n_free=args.n_free, n_clamped=args.n_clamped)
     if not model.is_cantilever:
         with stage("CMS free-free frequencies"):
-            aircraft = assemble_aircraft(stick, n_wing_modes=args.n_wing_modes)
+            aircraft = assemble_aircraft(stick, n_wing_modes=n_wing_modes)
             n_cms = min(args.n_free, aircraft.n_coordinates)
             cms = modal_analysis(aircraft.stiffness, aircraft.mass, None, n_cms)
             result["cms_free_free_hz"] = np.round(cms.frequencies, 6).tolist()
@@ -213,7 +251,7 @@ def cmd_fmu_build(args: argparse.Namespace) -> int:
     if model.is_cantilever:
         raise UsageError(f"fmu build: {model.source} is a cantilever wing; the FMU's flight model needs a free "
                          "aircraft (a centre body and two wings)")
-    check_chain(model)
+    check_chain(model, one_g=False)
     created = prepare_output(out)
     try:
         check_output_file(out / "FlexWing.fmu", "--out")
@@ -271,8 +309,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_argument(modes)
     modes.add_argument("--n-free", type=_count, default=20, help="free-free frequencies to print (default 20)")
     modes.add_argument("--n-clamped", type=_count, default=10, help="clamped-wing frequencies (default 10)")
-    modes.add_argument("--n-wing-modes", type=_count, default=10,
-                       help="interior (clamped) modes per wing in the CMS model (default 10)")
+    modes.add_argument("--n-wing-modes", type=_count, default=None,
+                       help="interior (clamped) modes per wing in the CMS model of a free aircraft, whose "
+                            f"free-free frequencies it gives (default {DEFAULT_WING_MODES}; not for a cantilever)")
     modes.set_defaults(func=cmd_modes)
 
     run = sub.add_parser(

@@ -165,7 +165,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
                          "(a centre body and two wings); a cantilever's flutter is a preload scenario's "
                          "([preload], see scenarios/)")
     else:
-        check_chain(model, density=settings.lattice, scenario=source)
+        check_chain(model, density=settings.lattice, scenario=source, one_g=False)
     if args.workers > MAX_WORKERS:
         raise UsageError(f"--workers: {args.workers} is outside the allowed range [1, {MAX_WORKERS}]")
     if args.scheduler is not None:
@@ -237,7 +237,7 @@ def cmd_onset(args: argparse.Namespace) -> int:
                          "free aircraft (a centre body and two wings)")
     from simulator.run import check_chain
 
-    check_chain(model, density=settings.lattice, scenario=source)
+    check_chain(model, density=settings.lattice, scenario=source, one_g=False)
     plots, created = _plots_folder(args)
     t0 = time.perf_counter()
     try:

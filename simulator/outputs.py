@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 
 from simulator.archive import atomic_write
-from simulator.failures import OutputError
+from simulator.failures import OutputError, StdoutError
 
 __all__ = ["prepare_output", "check_output_file", "write_output_file", "remove_empty"]
 
@@ -72,12 +72,17 @@ def check_output_file(path: Path, option: str) -> Path:
 
 def write_output_file(path: Path, data: bytes) -> Path:
     """Write ``data`` to a file checked by :func:`check_output_file`, atomically, creating its
-    missing folders (removed again when the write fails)."""
+    missing folders (removed again when the write fails).  A stream whose reader has gone
+    (``/dev/stdout`` into ``| head -1``, a named pipe) raises a broken
+    :class:`~simulator.failures.StdoutError`, the command's exit status 141."""
     target = Path(os.path.realpath(path)) if path.is_symlink() and not path.exists() else path
     created, _ = _missing_folders(target.parent)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         return atomic_write(path, lambda f: f.write(data))
+    except BrokenPipeError as exc:
+        remove_empty(created)
+        raise StdoutError(exc) from None
     except BaseException:
         remove_empty(created)
         raise

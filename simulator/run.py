@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from simulator.aero.aircraft_planforms import LatticeDensity
-from simulator.aero.air_loads import lift_distribution, wing_test_load
+from simulator.aero.aircraft_planforms import LatticeDensity, check_lattice_size
+from simulator.aero.air_loads import TEST_LOAD_LATTICE, lift_distribution, wing_test_load
 from simulator.failures import OutputError, one_line, stage
 from simulator.outputs import check_output_file, prepare_output, remove_empty
 from simulator.model.aircraft import AircraftModel, Role
@@ -73,6 +73,8 @@ RIGID_BODY_TOLERANCE = 0.05
 MAX_BASIS_SPREAD = 1000.0
 # the lattice the recordings draw (not the aerodynamics'): 4 boxes per metre, 3 chordwise
 DRAWING_LATTICE = LatticeDensity(4.0, 3)
+# the vortex lattice of the 1 g lift distribution of the statics (fixed: 20 boxes per metre, 8 chordwise)
+ONE_G_LATTICE = LatticeDensity()
 
 
 def _stderr_notice(message: str) -> None:
@@ -81,14 +83,14 @@ def _stderr_notice(message: str) -> None:
 
 def check_lattice(model: AircraftModel, density: LatticeDensity | None = None, scenario: str | None = None) -> None:
     """The lattice of ``density`` (None: the stability study's default) on ``model``: at most
-    :data:`~simulator.aero.aircraft_planforms.MAX_BOXES` boxes (the doublet lattice's memory, see
-    there) and, on each wing, chordwise boxes enough for its hinge lines; ModelError naming the
-    ``scenario`` file's ``[lattice]`` the density comes from or, for the default, the model file."""
-    from simulator.aero.aircraft_planforms import BYTES_PER_BOX_PAIR, MAX_BOXES, lattice_size
+    :data:`~simulator.aero.lattice.MAX_BOXES` boxes (the doublet lattice's memory, see
+    :func:`~simulator.aero.aircraft_planforms.check_lattice_size`) and, on each wing, chordwise
+    boxes enough for its hinge lines; ModelError naming the ``scenario`` file's ``[lattice]`` the
+    density comes from or, for the default, the model file."""
     from simulator.stability.study import StudySettings
 
     density = StudySettings().lattice if density is None else density
-    bpm, nc = density.boxes_per_metre, density.n_chord
+    nc = density.n_chord
     for c in model.components:
         hinges = sorted({cs.hinge_chord_fraction for cs in c.control_surfaces} if c.lifting else set())
         if nc < len(hinges) + 1:
@@ -98,17 +100,8 @@ def check_lattice(model: AircraftModel, density: LatticeDensity | None = None, s
                              f"{model.source}: components.{c.name}.control_surfaces: the study's {nc} chordwise "
                              f"boxes cannot hold {at}; a scenario with [lattice] chordwise_boxes >= "
                              f"{len(hinges) + 1} can")
-    n = lattice_size(model, density)
-    if n > MAX_BOXES:
-        span = sum(float(c.stations[-1] - c.stations[0]) for c in model.components if c.lifting)
-        why = (f"at most {MAX_BOXES} (the doublet lattice takes about {BYTES_PER_BOX_PAIR / 1e3:g} kB x boxes^2 "
-               f"of memory, {BYTES_PER_BOX_PAIR * MAX_BOXES ** 2 / 1e9:.0f} GB at {MAX_BOXES})")
-        raise ModelError(f"{scenario}: lattice: boxes_per_metre = {bpm:g} x chordwise_boxes = {nc} on the {span:g} m "
-                         f"lifting span of {model.source} make {n} boxes; {why}: boxes_per_metre x chordwise_boxes "
-                         f"up to about {MAX_BOXES / span:.3g} here" if scenario else
-                         f"{model.source}: components: the {span:g} m lifting span makes {n} boxes of the study's "
-                         f"lattice ({bpm:g} boxes per metre x {nc} chordwise); {why}: a lifting span up to about "
-                         f"{MAX_BOXES / (bpm * nc):.3g} m, or a scenario with a coarser [lattice]")
+    check_lattice_size(model, density, scenario=scenario, lattice="the study's lattice",
+                       remedy=", or a scenario with a coarser [lattice]")
 
 
 def check_control_surfaces(model: AircraftModel, density: LatticeDensity | None = None) -> None:
@@ -137,7 +130,7 @@ def check_control_surfaces(model: AircraftModel, density: LatticeDensity | None 
 
 
 def check_chain(model: AircraftModel, settings: IdentificationSettings = IdentificationSettings(),
-                density: LatticeDensity | None = None, scenario: str | None = None) -> None:
+                density: LatticeDensity | None = None, scenario: str | None = None, one_g: bool = True) -> None:
     """What the chain needs of a model beyond the ranges of its fields, checked in about 0.2 s
     before any long computation; ModelError naming the file, the component and the reason.
 
@@ -147,7 +140,9 @@ def check_chain(model: AircraftModel, settings: IdentificationSettings = Identif
       at most ``MAX_BASIS_SPREAD`` in frequency;
     * the right wing lifts at the test incidence (``MIN_TEST_LIFT_COEFFICIENT``);
     * the lattice of ``density`` (from the ``scenario`` file, when given) fits the doublet
-      lattice's memory and the hinge lines (:func:`check_lattice`);
+      lattice's memory and the hinge lines (:func:`check_lattice`), and so do the fixed lattices
+      of the ROM's test loads and, for a free aircraft with ``one_g`` (``flexwing run``'s 1 g
+      statics; False for the commands without them), of the 1 g lift;
     * a free aircraft has control surfaces, each on boxes of that lattice
       (:func:`check_control_surfaces`).
     """
@@ -167,8 +162,11 @@ def check_chain(model: AircraftModel, settings: IdentificationSettings = Identif
     fixed = Constraints.clamped(wing, 0).fixed
     right = model.component(Role.RIGHT_WING)
     _check_basis(model, wing, fixed, settings)
-    if density is not None or not model.is_cantilever:  # a cantilever's static chain has no lattice
+    if density is not None or not model.is_cantilever:  # a cantilever's static chain has no study lattice
         check_lattice(model, density, scenario)
+    check_lattice_size(model, TEST_LOAD_LATTICE, lattice="the wing ROM test loads' lattice")
+    if one_g and not model.is_cantilever:
+        check_lattice_size(model, ONE_G_LATTICE, lattice="the 1 g statics' lattice")
     lift = wing_test_load(model)(np.zeros((wing.n_nodes, 6)))[1:, 2].sum()
     cl = lift / right.planform_area
     if not abs(cl) >= MIN_TEST_LIFT_COEFFICIENT:
@@ -234,7 +232,7 @@ def right_wing_rom(
 def _one_g(model: AircraftModel, stick: StickModel, rom: NonlinearROM, weight: float) -> dict:
     centre = stick.component_nodes[Role.CENTRE_BODY]
     held = Constraints.clamped(stick.mesh, centre[len(centre) // 2])
-    lift = lift_distribution(model, stick, weight)
+    lift = lift_distribution(model, stick, weight, density=ONE_G_LATTICE)
     t0 = time.perf_counter()
     fe = solve_static(stick.mesh, held, StaticLoad(follower=lift))
     fe_s = time.perf_counter() - t0

@@ -229,10 +229,14 @@ def air_loads(aero: SteadyAeroModel, *args, **options) -> np.ndarray:
     return air_load_state(aero, *args, **options).nodal
 
 
+# the lattice of the wing ROM's test loads (:func:`wing_test_load`)
+TEST_LOAD_LATTICE = LatticeDensity(boxes_per_metre=10.0, n_chord=4)
+
+
 def wing_test_load(
     model: AircraftModel,
     alpha: float = np.radians(5.0),
-    density: LatticeDensity = LatticeDensity(boxes_per_metre=10.0, n_chord=4),
+    density: LatticeDensity = TEST_LOAD_LATTICE,
     camber: Camber = Camber.ZERO_LIFT_ANGLE,
 ):
     """f_AIR of Eq. 7 for the right wing clamped at its root, per unit dynamic pressure.

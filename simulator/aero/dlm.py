@@ -65,7 +65,7 @@ import numpy as np
 import scipy.linalg
 
 from .dlm_increment import _IncrementPart, _eval_part, _setup_part
-from .lattice import Lattice, mirror_lattice, mirror_permutation
+from .lattice import BYTES_PER_BOX_PAIR, MAX_BOXES, Lattice, mirror_lattice, mirror_permutation
 from .options import KernelMethod, SteadyPart, Symmetry, check_option
 from . import vlm
 
@@ -133,8 +133,12 @@ def prepare_doublet_lattice(lattice: Lattice, mach: float = 0.0,
                  part included,
                  through the same spanwise polynomial: Albano & Rodden 1969, and Blair's hand
                  calculation)
-    Memory: about 15 float arrays of 5 n_rows n entries (~120 MB for 640 boxes, mirror).
+    Memory: about 15 float arrays of 5 n_rows n entries (~120 MB for 640 boxes, mirror); at
+    most :data:`~simulator.aero.lattice.MAX_BOXES` boxes (ValueError otherwise).
     """
+    if lattice.n > MAX_BOXES:
+        raise ValueError(f"the doublet lattice takes at most {MAX_BOXES} boxes (about "
+                         f"{BYTES_PER_BOX_PAIR / 1e3:g} kB x boxes^2 of memory), got {lattice.n}")
     if not 0.0 <= mach < 1.0:
         raise ValueError("subsonic Mach number required")
     check_option(symmetry, Symmetry, "symmetry", optional=True)

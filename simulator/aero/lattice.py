@@ -42,6 +42,7 @@ from typing import Sequence
 import numpy as np
 
 __all__ = [
+    "MAX_BOXES",
     "Lattice",
     "merge_lattices",
     "mirror_lattice",
@@ -49,6 +50,18 @@ __all__ = [
     "mirror_halves",
     "panelaero_aerogrid",
 ]
+
+# Most boxes of a lattice the vortex and doublet lattices take. The doublet lattice's memory grows
+# with the square of the box count n: a complex n x n normalwash and pressure matrix (16 n^2 bytes
+# each) per reduced frequency -- the stability study keeps its 15 -- and the frequency-independent
+# kernel set-up (5 kernel points of every box pair, twice for a half lattice with its mirror
+# image); measured 0.65 to 1.2 kB x n^2 in all (1.2 kB: a cantilever's half lattice with its
+# image), so 3000 boxes take up to 11 GB, half the memory of the machines the project runs on
+# (23 GB), and minutes per lattice.  An aircraft model's lattices are held to it where they are
+# made (:func:`simulator.aero.aircraft_planforms.check_lattice_size`), the doublet lattice of any
+# lattice by :func:`simulator.aero.dlm.prepare_doublet_lattice`.
+MAX_BOXES = 3000
+BYTES_PER_BOX_PAIR = 1200
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

@@ -54,16 +54,16 @@ def long_wing(span_m: str = "4.80", area_m2: str = "1.345") -> str:
     return edit(r"^area_m2 = 1.345", f"area_m2 = {area_m2}", edit(r"^span_m = 4.80", f"span_m = {span_m}", text))
 
 
-def enlarged(factor: float) -> str:
-    """The built-in aircraft ``factor`` times as large (every length, the areas squared), of the
-    same sections."""
+def enlarged(factor: float, text: str = BUILTIN) -> str:
+    """The built-in aircraft (or the model ``text``) ``factor`` times as large (every length, the
+    areas squared), of the same sections."""
 
     def times(m):
         k = factor ** 2 if m.group(1) == "area_m2" else factor
         values = re.sub(r"-?\d+(\.\d+)?(e[+-]?\d+)?", lambda n: f"{float(n.group(0)) * k:.6g}", m.group(2))
         return f"{m.group(1)} = {values}"
 
-    return re.sub(r"^(\w+_m|area_m2) = (.*)$", times, BUILTIN, flags=re.M)
+    return re.sub(r"^(\w+_m|area_m2) = (.*)$", times, text, flags=re.M)
 
 
 def explicit_left(right_wing: str = RIGHT_WING) -> str:
@@ -113,6 +113,14 @@ BAD_INPUTS = {
         {"m.toml": enlarged(12.0)}, ["model", "check", "{d}/m.toml"], 2,
         "m.toml: components: the 57.6 m lifting span makes 3456 boxes of the study's lattice (10 boxes per metre x 6 "
         "chordwise); at most 3000"),
+    "aircraft 4 times as large, at the 1 g statics' lattice": (
+        {"m.toml": enlarged(4.0)}, ["run", "{d}/m.toml", "--out", "{d}/out"], 2,
+        "m.toml: components: the 19.2 m lifting span makes 3072 boxes of the 1 g statics' lattice (20 boxes per "
+        "metre x 8 chordwise); at most 3000"),
+    "Goland wing 13 times as large, at the ROM test loads' lattice": (
+        {"g.toml": enlarged(13.0, GOLAND)}, ["run", "{d}/g.toml", "--out", "{d}/out"], 2,
+        "g.toml: components: the 79.248 m lifting span makes 3172 boxes of the wing ROM test loads' lattice (10 "
+        "boxes per metre x 4 chordwise); at most 3000"),
     "wing near zero lift at the test incidence": (
         {"m.toml": BUILTIN.replace("zero_lift_alpha_deg = -1.0", "zero_lift_alpha_deg = 4.0")},
         ["run", "{d}/m.toml", "--out", "{d}/out"], 2, "|C_L| >= 0.05"),
@@ -203,6 +211,9 @@ BAD_INPUTS = {
     "--n-clamped abc": ({}, ["modes", "--n-clamped", "abc"], 2, "argument --n-clamped: must be an integer >= 1, got 'abc'"),
     "--n-wing-modes 100000": ({}, ["modes", "--n-wing-modes", "100000"], 2,
                               "--n-wing-modes: 100000 is outside the allowed range [1, 252]"),
+    "--n-wing-modes for a cantilever": ({"g.toml": GOLAND}, ["modes", "{d}/g.toml", "--n-wing-modes", "4"], 2,
+                                        "--n-wing-modes: {d}/g.toml is a cantilever wing, which has no CMS model"),
+    "--n-free -1e3": ({}, ["modes", "--n-free", "-1e3"], 2, "argument --n-free: must be an integer >= 1, got '-1e3'"),
     "--n-free 100000": ({}, ["modes", "--n-free", "100000", "--json"], 2, "--n-free: 100000 is outside the allowed range [1, "),
     "unknown command": ({}, ["fly"], 2, "invalid choice: 'fly'"),
     "no command": ({}, [], 2, "the following arguments are required: command"),
@@ -228,6 +239,8 @@ BAD_INPUTS = {
                                                "--json, --plots: both name {d}/p"),
     "stability: --altitude -1e9": ({}, ["stability", "--altitude", "-1e9"], 2,
                                    "--altitude: -1e+09 m is outside the allowed range [-500, 30000] m"),
+    "stability: --altitude -inf": ({}, ["stability", "--altitude", "-inf"], 2,
+                                   "--altitude: -inf m is outside the allowed range [-500, 30000] m"),
     "stability: --json naming a folder": ({"sub/x": "x"}, ["stability", "--json", "{d}/sub"], 2,
                                           "is a folder, not a file"),
     "stability: --speeds N infinite": ({}, ["stability", "--speeds", "30", "60", "inf"], 2,
@@ -433,13 +446,17 @@ STDOUT_FAILURES = {
                                 "flexwing: error: cannot write the output to stdout: No space left on device"),
     "--help > /dev/full": (["--help"], "full", 1, "flexwing: error: cannot write the output to stdout: No space left"),
     "modes --json | a reader that has gone (head -1)": (["modes", "--json"], "closed pipe", 141, ""),
+    "stability --json /dev/stdout | a reader that has gone": (["stability", "{d}/s.toml", "--json", "/dev/stdout"],
+                                                              "closed pipe", 141, ""),
 }
 
 
 @pytest.mark.parametrize("argv, stdout, status, message", STDOUT_FAILURES.values(), ids=STDOUT_FAILURES.keys())
-def test_stdout_full_or_closed(argv, stdout, status, message):
+def test_stdout_full_or_closed(tmp_path, argv, stdout, status, message):
     """A full stdout: one line on stderr, exit 1; a pipe closed by its reader: quiet, exit 141
-    (128 + SIGPIPE, as a Unix tool killed by it)."""
+    (128 + SIGPIPE, as a Unix tool killed by it); ``{d}/s.toml``: a stability scenario of seconds."""
+    (tmp_path / "s.toml").write_text(LIN)
+    argv = [a.replace("{d}", str(tmp_path)) for a in argv]
     if stdout == "full":
         if not Path("/dev/full").exists():
             pytest.skip("no /dev/full here")
@@ -454,6 +471,7 @@ def test_stdout_full_or_closed(argv, stdout, status, message):
     assert proc.returncode == status, err
     assert "Traceback" not in err and "Exception ignored" not in err, err
     assert (err.strip() == "") if not message else (message in _one_line_error(err)), err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
 def test_json_to_stdout_on_a_pipe(tmp_path):
