@@ -1,6 +1,7 @@
 """The FMU's Linux library: ``error_front.c`` compiled in front of pythonfmu's binary, so that a
 call during which the slave logged an error returns fmi2Error (pythonfmu's own binary returns
-fmi2OK, or fmi2Fatal for a Python exception; see the C file).  Built with the machine's C
+fmi2OK, or fmi2Fatal for a Python exception), and an fmi2GetReal of outputs is read from the
+slave's output buffer without a call into Python (see the C file).  Built with the machine's C
 compiler (``$CC``, else ``cc`` or ``gcc``); without one the FMU keeps pythonfmu's binary alone and
 the build says so."""
 
