@@ -52,12 +52,15 @@ class _Parser(argparse.ArgumentParser):
 
     def __init__(self, *args, **kwargs):
         self._single_valued: set[str] = set()  # before argparse adds --help through add_argument
+        self._multi_valued: dict[str, int] = {}
         super().__init__(*args, **kwargs)
 
     def add_argument(self, *args, **kwargs):
         action = super().add_argument(*args, **kwargs)
         if action.option_strings and action.nargs in (None, "?", 1):
             self._single_valued.update(action.option_strings)
+        elif action.option_strings and isinstance(action.nargs, int) and action.nargs > 1:
+            self._multi_valued.update(dict.fromkeys(action.option_strings, action.nargs))
         return action
 
     def parse_known_args(self, args=None, namespace=None):
@@ -67,7 +70,9 @@ class _Parser(argparse.ArgumentParser):
 
     def _negative_values(self, args: list[str]) -> list[str]:
         """``--option VALUE`` as ``--option=VALUE`` where the option is this parser's, takes one
-        value and VALUE is a negative number (argparse would take ``-1e3`` for an option)."""
+        value and VALUE is a negative number (argparse would take ``-1e3`` for an option); for an
+        option of N values, each negative number among the N gets a trailing space (argparse
+        reads a string with a space as a value; ``float`` ignores it)."""
         out: list[str] = []
         i = 0
         while i < len(args):
@@ -76,6 +81,11 @@ class _Parser(argparse.ArgumentParser):
             if args[i] in self._single_valued and i + 1 < len(args) and NEGATIVE_NUMBER.match(args[i + 1]):
                 out.append(f"{args[i]}={args[i + 1]}")
                 i += 2
+            elif args[i] in self._multi_valued:
+                n = self._multi_valued[args[i]]
+                values = args[i + 1:i + 1 + n]
+                out += [args[i]] + [f"{v} " if NEGATIVE_NUMBER.match(v) else v for v in values]
+                i += 1 + len(values)
             else:
                 out.append(args[i])
                 i += 1

@@ -53,6 +53,7 @@ def test_n_wing_modes_sets_the_cms_model(capsys):
     (["stability", "--altitude=-250"], "altitude", -250.0),
     (["stability", "--altitude", "-.5"], "altitude", -0.5),
     (["stability", "--speeds", "-1", "60", "5"], "speeds", [-1.0, 60.0, 5.0]),
+    (["stability", "--speeds", "-1e3", "-inf", "5", "--altitude", "-2"], "speeds", [-1e3, -np.inf, 5.0]),
     (["run", "--out", "-1e3"], "out", "-1e3"),
     (["stability", "--json", "-inf", "--altitude", "-INF"], "json", "-inf"),
     (["modes", "--n-free", "-3"], None, None),  # refused by its range, as a value
