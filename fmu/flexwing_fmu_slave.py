@@ -321,7 +321,10 @@ class FlexWing(Fmi2Slave):
                     return False
             sim.set_inputs(elevon, thrust, gust)
             sim.advance(sim.time + step_size)
-            self._update_outputs()
+            if self._take is False:        # the model's outputs in the FMU's order: one copy
+                np.copyto(self._y, sim.outputs())
+            else:
+                self._update_outputs()
             return True
         except Exception as exc:           # noqa: BLE001 -- nothing may reach pythonfmu's binary
             return self._failed(f"FlexWing: doStep at t = {current_time!r} s failed: {type(exc).__name__}: {exc}")

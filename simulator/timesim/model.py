@@ -34,6 +34,7 @@ import numpy as np
 from simulator.aero.rfa import RogerRFA
 from simulator.stability.state_space import StructuralModel, aeroelastic_state_space
 
+from .blas_threads import single_blas_thread
 from .discretisation import DerivativeInputSystem
 from .inputs import Channels
 
@@ -200,7 +201,13 @@ def _rfa(d: TimeModelData) -> RogerRFA:
 
 def time_model(d: TimeModelData, altitude: float = 0.0, gravity: float = STANDARD_GRAVITY) -> TimeModel:
     """The time-domain model of ``d`` at its speed; ``altitude`` [m] is the trim's (the altitude
-    output's offset)."""
+    output's offset).  Built on one BLAS thread, as the simulation steps (a threaded product
+    here would leave OpenBLAS's worker threads spinning into the first steps)."""
+    with single_blas_thread():
+        return _time_model(d, altitude, gravity)
+
+
+def _time_model(d: TimeModelData, altitude: float, gravity: float) -> TimeModel:
     n, m, ng = d.n, d.n_elastic, d.n_stations
     ss = aeroelastic_state_space(StructuralModel.build(d.mass, d.stiffness, d.damping), _rfa(d),
                                  d.density, d.speed)

@@ -292,7 +292,9 @@ class NonlinearSimulation:
 def simulation(model: TimeModel, hold: Hold = Hold.ZERO_ORDER, start_time: float = 0.0,
                x0: np.ndarray | None = None, step: float | None = None):
     """The simulation of ``model``: :class:`NonlinearSimulation` when its data carry the
-    nonlinear terms (a nonlinear case), else the linear :class:`Simulation` (``step`` unused)."""
-    if model.data.nonlinear:
-        return NonlinearSimulation(nonlinear_time_model(model), hold, start_time, x0, step)
-    return Simulation(model, hold, start_time, x0)
+    nonlinear terms (a nonlinear case), else the linear :class:`Simulation` (``step`` unused).
+    Set up on one BLAS thread, as it steps."""
+    with single_blas_thread():
+        if model.data.nonlinear:
+            return NonlinearSimulation(nonlinear_time_model(model), hold, start_time, x0, step)
+        return Simulation(model, hold, start_time, x0)
