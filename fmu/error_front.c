@@ -18,7 +18,15 @@
  * outputs (flexwing_front_attach: the buffer's address, the outputs' value references and their
  * positions in it); an fmi2GetReal of outputs only is then answered from the buffer, without a
  * call into Python (the values the slave's get_real would return: it writes the buffer in place
- * whenever its outputs change).  Any other fmi2GetReal goes through.
+ * whenever its outputs change).  Any other fmi2GetReal goes through.  The slave hands over its
+ * do_step too (flexwing_front_attach_step: the bound method, its log queue and the running
+ * interpreter's C functions to call it with); the front's fmi2DoStep then calls it directly
+ * under the GIL, where pythonfmu's binary looks the method up by name, builds its arguments from
+ * a format and scans the log queue through three new strings on every step.  The statuses are
+ * pythonfmu's: a step the slave refuses is fmi2Discard with the terminated flag (the messages it
+ * logged reach the host through pythonfmu: an inner fmi2GetReal of no variables empties its log
+ * queue), a Python exception fmi2Fatal; fmi2GetRealStatus(fmi2LastSuccessfulTime) and
+ * fmi2GetBooleanStatus(fmi2Terminated) are then answered here.
  * Everything else goes straight through.  The declarations are those of the FMI 2.0 standard
  * (fmi2TypesPlatform.h, fmi2FunctionTypes.h), written out here for this file alone.
  */
@@ -62,6 +70,21 @@ typedef struct {
 #error "compile with -DINNER_LIBRARY='\"name.so\"' (the pythonfmu binary in the same folder)"
 #endif
 
+/* The C functions of the interpreter running the slave, as the slave passes them (ctypes.pythonapi,
+ * in this order). */
+typedef struct {
+    int (*gil_ensure)(void);
+    void (*gil_release)(int);
+    void *(*from_double)(double);
+    void *(*call)(void *, ...);
+    int (*is_true)(void *);
+    void (*decref)(void *);
+    void (*error_clear)(void);
+    long (*list_size)(void *);
+} PythonApi;
+
+#define PYTHON_API_FUNCTIONS 8
+
 /* One instance: the inner one, the host's callbacks, the callbacks the inner one gets (pythonfmu
  * keeps the pointer, so they live here), the host's logging choice, the worst status logged
  * during the current call. */
@@ -77,6 +100,13 @@ typedef struct {
     const fmi2Real *outputs;       /* the slave's output buffer, or NULL */
     fmi2ValueReference top;        /* the largest output value reference */
     int *position;                 /* (top + 1): value reference -> position in outputs, or -1 */
+    void *do_step;                 /* the slave's bound do_step (a PyObject *), or NULL */
+    void *log_queue;               /* the slave's log queue (a list) */
+    PythonApi py;
+    int stepped_here;              /* a step went through do_step: the two statuses below hold */
+    fmi2Boolean terminated;
+    fmi2Real last_successful_time;
+    char *name;                    /* the instance name, for the front's own messages */
 } Front;
 
 /* The instance whose slave is being made on this thread (inside fmi2Instantiate, fmi2Reset). */
@@ -161,6 +191,8 @@ static void detach(Front *f)
     f->position = NULL;
     f->outputs = NULL;
     f->top = 0;
+    f->do_step = NULL;
+    f->log_queue = NULL;
 }
 
 /* Called by the slave being made: 1 when the buffer is taken, 0 when not (no instance is being
@@ -183,6 +215,28 @@ EXPORT int flexwing_front_attach(const fmi2Real *outputs, size_t n, const fmi2Va
     f->position = map;
     f->top = top;
     f->outputs = outputs;
+    return 1;
+}
+
+/* Called by the slave being made: 1 when its do_step is taken, 0 when not (no instance is being
+ * made on this thread, or a pointer is missing).  The slave keeps the method and the queue alive
+ * until fmi2Reset or fmi2FreeInstance, which detach them first. */
+EXPORT int flexwing_front_attach_step(void *do_step, void *log_queue, void *const api[PYTHON_API_FUNCTIONS])
+{
+    Front *f = making;
+    if (f == NULL || do_step == NULL || log_queue == NULL || api == NULL) return 0;
+    for (int i = 0; i < PYTHON_API_FUNCTIONS; i++)
+        if (api[i] == NULL) return 0;
+    f->py.gil_ensure = (int (*)(void))api[0];
+    f->py.gil_release = (void (*)(int))api[1];
+    f->py.from_double = (void *(*)(double))api[2];
+    f->py.call = (void *(*)(void *, ...))api[3];
+    f->py.is_true = (int (*)(void *))api[4];
+    f->py.decref = (void (*)(void *))api[5];
+    f->py.error_clear = (void (*)(void))api[6];
+    f->py.list_size = (long (*)(void *))api[7];
+    f->log_queue = log_queue;
+    f->do_step = do_step;
     return 1;
 }
 
@@ -212,6 +266,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
     f->relay.componentEnvironment = f;
     f->logging_on = loggingOn;
     f->worst = fmi2OK;
+    f->name = strdup(instanceName ? instanceName : "");
     const char *mode = getenv("FLEXWING_FMU_ERRORS");
     f->upgrade = !(mode != NULL && strcmp(mode, "log") == 0);
     making = f;
@@ -219,6 +274,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
     making = NULL;
     if (f->inner == NULL) {
         detach(f);
+        free(f->name);
         free(f);
         return NULL;
     }
@@ -235,6 +291,7 @@ EXPORT void fmi2FreeInstance(fmi2Component c)
     detach(f);                     /* the buffer goes with the slave */
     if (free_instance != NULL) free_instance(f->inner);
     forget_categories(f);
+    free(f->name);
     free(f);
 }
 
@@ -275,6 +332,8 @@ EXPORT fmi2Status fmi2Reset(fmi2Component c)
     if (f == NULL) return fmi2Error;
     INNER(fmi2Reset);
     detach(f);
+    f->terminated = 0;             /* a new run: not terminated, nothing stepped yet */
+    f->last_successful_time = 0.0;
     f->worst = fmi2OK;
     making = f;
     fmi2Status status = inner_call(f->inner);
@@ -350,12 +409,89 @@ FORWARD(fmi2SetRealInputDerivatives,
 FORWARD(fmi2GetRealOutputDerivatives,
         (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], fmi2Real value[]),
         (c_inner, vr, nvr, order, value))
-FORWARD(fmi2DoStep, (fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
-                     fmi2Boolean noSetFMUStatePriorToCurrentCommunicationPoint),
-        (c_inner, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentCommunicationPoint))
 FORWARD(fmi2CancelStep, (fmi2Component c), (c_inner))
 FORWARD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Status *value), (c_inner, s, value))
-FORWARD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Real *value), (c_inner, s, value))
 FORWARD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Integer *value), (c_inner, s, value))
-FORWARD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value), (c_inner, s, value))
 FORWARD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind s, fmi2String *value), (c_inner, s, value))
+
+typedef fmi2Status (*fmi2DoStepFn)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+
+/* The slave's do_step called directly when attached (pythonfmu's statuses, see the top). */
+EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                             fmi2Boolean noSetFMUStatePriorToCurrentCommunicationPoint)
+{
+    Front *f = (Front *)c;
+    if (f == NULL) return fmi2Error;
+    f->worst = fmi2OK;
+    if (f->do_step == NULL) {
+        INNER(fmi2DoStep);
+        return settle(f, inner_call(f->inner, currentCommunicationPoint, communicationStepSize,
+                                    noSetFMUStatePriorToCurrentCommunicationPoint));
+    }
+    int gil = f->py.gil_ensure();
+    int stepped = -1;
+    long logged = 0;
+    void *t = f->py.from_double(currentCommunicationPoint);
+    void *h = f->py.from_double(communicationStepSize);
+    if (t != NULL && h != NULL) {
+        void *result = f->py.call(f->do_step, t, h, NULL);
+        if (result != NULL) {
+            stepped = f->py.is_true(result);
+            f->py.decref(result);
+        }
+    }
+    if (t != NULL) f->py.decref(t);
+    if (h != NULL) f->py.decref(h);
+    if (stepped < 0) f->py.error_clear();
+    logged = f->py.list_size(f->log_queue);
+    if (logged < 0) f->py.error_clear();
+    f->py.gil_release(gil);
+    f->stepped_here = 1;
+    if (logged > 0) {
+        fmi2GetRealFn get_real = (fmi2GetRealFn)inner_symbol("fmi2GetReal");
+        if (get_real != NULL) get_real(f->inner, NULL, 0, NULL);
+    }
+    if (stepped < 0) {
+        f->terminated = 1;
+        f->last_successful_time = currentCommunicationPoint;
+        relay_log(f, f->name, fmi2Fatal, "logStatusFatal", "FlexWing: doStep raised a Python exception");
+        return fmi2Fatal;
+    }
+    if (stepped == 0) {
+        f->terminated = 1;
+        f->last_successful_time = currentCommunicationPoint;
+        return fmi2Discard;
+    }
+    f->last_successful_time = currentCommunicationPoint + communicationStepSize;
+    return settle(f, fmi2OK);
+}
+
+typedef fmi2Status (*fmi2GetRealStatusFn)(fmi2Component, const fmi2StatusKind, fmi2Real *);
+
+EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    Front *f = (Front *)c;
+    if (f == NULL) return fmi2Error;
+    if (f->stepped_here && s == fmi2LastSuccessfulTime && value != NULL) {
+        *value = f->last_successful_time;
+        return fmi2OK;
+    }
+    INNER(fmi2GetRealStatus);
+    f->worst = fmi2OK;
+    return settle(f, inner_call(f->inner, s, value));
+}
+
+typedef fmi2Status (*fmi2GetBooleanStatusFn)(fmi2Component, const fmi2StatusKind, fmi2Boolean *);
+
+EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
+{
+    Front *f = (Front *)c;
+    if (f == NULL) return fmi2Error;
+    if (f->stepped_here && s == fmi2Terminated && value != NULL) {
+        *value = f->terminated;
+        return fmi2OK;
+    }
+    INNER(fmi2GetBooleanStatus);
+    f->worst = fmi2OK;
+    return settle(f, inner_call(f->inner, s, value));
+}

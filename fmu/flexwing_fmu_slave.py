@@ -77,8 +77,8 @@ _DL = []
 
 
 def _dl():
-    """(dlopen, dlsym, dlclose, the front's attach function type) through ctypes, found once;
-    None where the C library has no RTLD_NOLOAD (not Linux) or no dlopen."""
+    """(dlopen, dlsym, dlclose, the front's two attach function types, the table of the running
+    interpreter's C functions the front calls do_step with) through ctypes, found once; None where the C library has no RTLD_NOLOAD (not Linux) or no dlopen."""
     if not _DL:
         import ctypes
         import ctypes.util
@@ -94,7 +94,14 @@ def _dl():
             dlclose.argtypes = (ctypes.c_void_p,)
             attach = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_size_t,
                                       ctypes.POINTER(ctypes.c_uint), ctypes.POINTER(ctypes.c_uint))
-            _DL.append((dlopen, dlsym, dlclose, attach))
+            attach_step = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
+                                           ctypes.POINTER(ctypes.c_void_p))
+            api = ctypes.pythonapi          # the interpreter running this slave
+            functions = (api.PyGILState_Ensure, api.PyGILState_Release, api.PyFloat_FromDouble,
+                         api.PyObject_CallFunctionObjArgs, api.PyObject_IsTrue, api.Py_DecRef,
+                         api.PyErr_Clear, api.PyList_Size)
+            table = (ctypes.c_void_p * len(functions))(*(ctypes.cast(f, ctypes.c_void_p) for f in functions))
+            _DL.append((dlopen, dlsym, dlclose, attach, attach_step, table))
         except (OSError, AttributeError):
             _DL.append(None)
     return _DL[0]
@@ -174,7 +181,7 @@ class FlexWing(Fmi2Slave):
         dl = _dl()
         if not self.resources or dl is None:
             return False
-        dlopen, dlsym, dlclose, attach_type = dl
+        dlopen, dlsym, dlclose, attach_type, attach_step_type, api = dl
         vrs = list(self._output_index)
         refs = (ctypes.c_uint * len(vrs))(*vrs)
         pos = (ctypes.c_uint * len(vrs))(*(self._output_index[vr] for vr in vrs))
@@ -184,8 +191,16 @@ class FlexWing(Fmi2Slave):
                 continue
             try:
                 address = dlsym(handle, b"flexwing_front_attach")
+                if not address:
+                    continue
+                if not attach_type(address)(self._y.ctypes.data, len(vrs), refs, pos):
+                    return False
+                address = dlsym(handle, b"flexwing_front_attach_step")
                 if address:
-                    return bool(attach_type(address)(self._y.ctypes.data, len(vrs), refs, pos))
+                    # the bound method and the queue, held here while the front may use them
+                    self._front_step = self.do_step
+                    attach_step_type(address)(id(self._front_step), id(self.log_queue), api)
+                return True
             finally:
                 dlclose(handle)
         return False
