@@ -466,32 +466,22 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint
     return settle(f, fmi2OK);
 }
 
-typedef fmi2Status (*fmi2GetRealStatusFn)(fmi2Component, const fmi2StatusKind, fmi2Real *);
-
-EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
-{
-    Front *f = (Front *)c;
-    if (f == NULL) return fmi2Error;
-    if (f->stepped_here && s == fmi2LastSuccessfulTime && value != NULL) {
-        *value = f->last_successful_time;
-        return fmi2OK;
+/* A status the front keeps once a step went through the slave's do_step here:
+ * STATUS(name, value type, the status kind answered, the Front field holding it). */
+#define STATUS(name, type, kind, field)                                     \
+    typedef fmi2Status (*name##Fn)(fmi2Component, const fmi2StatusKind, type *); \
+    EXPORT fmi2Status name(fmi2Component c, const fmi2StatusKind s, type *value) \
+    {                                                                       \
+        Front *f = (Front *)c;                                              \
+        if (f == NULL) return fmi2Error;                                    \
+        if (f->stepped_here && s == kind && value != NULL) {                \
+            *value = f->field;                                              \
+            return fmi2OK;                                                  \
+        }                                                                   \
+        INNER(name);                                                        \
+        f->worst = fmi2OK;                                                  \
+        return settle(f, inner_call(f->inner, s, value));                   \
     }
-    INNER(fmi2GetRealStatus);
-    f->worst = fmi2OK;
-    return settle(f, inner_call(f->inner, s, value));
-}
 
-typedef fmi2Status (*fmi2GetBooleanStatusFn)(fmi2Component, const fmi2StatusKind, fmi2Boolean *);
-
-EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
-{
-    Front *f = (Front *)c;
-    if (f == NULL) return fmi2Error;
-    if (f->stepped_here && s == fmi2Terminated && value != NULL) {
-        *value = f->terminated;
-        return fmi2OK;
-    }
-    INNER(fmi2GetBooleanStatus);
-    f->worst = fmi2OK;
-    return settle(f, inner_call(f->inner, s, value));
-}
+STATUS(fmi2GetRealStatus, fmi2Real, fmi2LastSuccessfulTime, last_successful_time)
+STATUS(fmi2GetBooleanStatus, fmi2Boolean, fmi2Terminated, terminated)
