@@ -78,7 +78,8 @@ _DL = []
 
 def _dl():
     """(dlopen, dlsym, dlclose, the front's two attach function types, the table of the running
-    interpreter's C functions the front calls do_step with) through ctypes, found once; None where the C library has no RTLD_NOLOAD (not Linux) or no dlopen."""
+    interpreter's C functions the front calls do_step with) through ctypes, found once; None
+    where the C library has no RTLD_NOLOAD (not Linux) or no dlopen."""
     if not _DL:
         import ctypes
         import ctypes.util
